@@ -3,13 +3,16 @@
 #include <algorithm>
 #include <atomic>
 #include <exception>
+#include <memory>
 #include <mutex>
 #include <thread>
 
 #include "annotate/region.h"
 #include "annotate/suction.h"
+#include "annotate/sweep.h"
 #include "formats/config.h"
 #include "formats/error.h"
+#include "formats/labels.h"
 #if __has_include("annotate/finger.h")
 #include "annotate/finger.h"
 #define BINGRASP_HAVE_FINGER 1
@@ -35,15 +38,27 @@ AnnotateOptions AnnotateOptions::FromConfig(const ConfigMap& section) {
   section.Read("region_corner_distance_m", &o.region_corner_distance_m);
   section.Read("suction", &o.suction);
   section.Read("finger", &o.finger);
-  section.Read("collision_spacing_m", &o.collision_spacing_m);
+  // Files made before the exact sweep (annotate/sweep.h) carry the old sweep-ray spacing:
+  // accepted so they can be re-labelled, and unused.
+  double unused_spacing_m = 0.0;
+  section.Read("collision_spacing_m", &unused_spacing_m);
   section.Read("smooth_normals", &o.smooth_normals);
   section.Read("smooth_normal_max_deg", &o.smooth_normal_max_deg);
+  if (section.Has("invalid_depth")) {
+    const std::string p = section.GetString("invalid_depth");
+    if (p == "keep") {
+      o.invalid_depth = InvalidDepth::kKeep;
+    } else if (p == "ignore") {
+      o.invalid_depth = InvalidDepth::kIgnore;
+    } else {
+      section.Fail("invalid_depth", "expected 'keep' or 'ignore', got '" + p + "'");
+    }
+  }
   section.Finish();
   section.CheckRange("stride", o.stride, 1, 64);
   section.CheckRange("refine_step", o.refine_step, 1, 16);
   section.CheckRange("region_edge_distance_m", o.region_edge_distance_m, 0.0, 1.0);
   section.CheckRange("region_corner_distance_m", o.region_corner_distance_m, 0.0, 1.0);
-  section.CheckRange("collision_spacing_m", o.collision_spacing_m, 0.001, 0.1);
   section.CheckRange("smooth_normal_max_deg", o.smooth_normal_max_deg, 0.0, 90.0);
   o.Check();
   return o;
@@ -57,9 +72,9 @@ void AnnotateOptions::Write(ConfigWriter* out) const {
   out->Set("region_corner_distance_m", region_corner_distance_m);
   out->Set("suction", suction);
   out->Set("finger", finger);
-  out->Set("collision_spacing_m", collision_spacing_m);
   out->Set("smooth_normals", smooth_normals);
   out->Set("smooth_normal_max_deg", smooth_normal_max_deg);
+  out->Set("invalid_depth", invalid_depth == InvalidDepth::kKeep ? "keep" : "ignore");
 }
 
 void AnnotateOptions::Check() const {
@@ -70,9 +85,6 @@ void AnnotateOptions::Check() const {
   if (refine_step < 1 || refine_step > 16) fail("refine_step", "expected an integer in [1, 16]");
   if (!(region_edge_distance_m >= 0.0)) fail("region_edge_distance_m", "expected >= 0");
   if (!(region_corner_distance_m >= 0.0)) fail("region_corner_distance_m", "expected >= 0");
-  if (!(collision_spacing_m >= 0.001 && collision_spacing_m <= 0.1)) {
-    fail("collision_spacing_m", "expected a spacing in [0.001, 0.1] m");
-  }
   if (!(smooth_normal_max_deg >= 0.0 && smooth_normal_max_deg <= 90.0)) {
     fail("smooth_normal_max_deg", "expected an angle in [0, 90] deg");
   }
@@ -152,21 +164,64 @@ SurfaceMap CastPrimary(const SceneGeometry& geometry, const CameraIntrinsics& in
   return map;
 }
 
+// annotate.invalid_depth: ignore (annotate.h).
+void IgnoreInvalidDepth(ViewRecord* view) {
+  const Raster<float>& depth = view->depth;
+  if (depth.empty()) return;  // no sensor depth in this view: nothing to judge by
+  auto map_u8 = [&](const char* name) -> Raster<uint8_t>* {
+    auto it = view->labels_u8.find(name);
+    if (it == view->labels_u8.end()) return nullptr;
+    if (it->second.data.size() != depth.data.size()) {
+      throw WorkError(std::string("labels/") + name + " and depth differ in size");
+    }
+    return &it->second;
+  };
+  Raster<uint8_t>* suction = map_u8("suction");
+  Raster<uint8_t>* mode = map_u8("suction_mode");
+  Raster<uint8_t>* finger = map_u8("finger");
+  Raster<uint8_t>* push = map_u8("finger_push");
+  auto angles = view->labels_u16.find("finger_angles");
+  Raster<uint16_t>* bits = angles == view->labels_u16.end() ? nullptr : &angles->second;
+  if (bits != nullptr && bits->data.size() != depth.data.size()) {
+    throw WorkError("labels/finger_angles and depth differ in size");
+  }
+  auto labelled = [](uint8_t l) { return l == kLabelSuccess || l == kLabelFailure; };
+  for (size_t i = 0; i < depth.data.size(); ++i) {
+    if (depth.data[i] > 0.0f) continue;
+    if (suction != nullptr && labelled(suction->data[i])) {
+      suction->data[i] = kLabelIgnore;
+      if (mode != nullptr) mode->data[i] = kSuctionModeNone;
+    }
+    if (finger != nullptr && labelled(finger->data[i])) {
+      finger->data[i] = kLabelIgnore;
+      if (bits != nullptr) bits->data[i] = 0;
+      if (push != nullptr) push->data[i] = 0;
+    }
+  }
+}
+
 void AnnotateView(const SceneGeometry& geometry, const GripperModel& gripper,
-                  const AnnotateOptions& options, int threads, ViewRecord* view) {
+                  const AnnotateOptions& options, int threads, ViewRecord* view,
+                  const SweepIndex* sweep_index) {
   options.Check();
   const SurfaceMap surface =
       CastPrimary(geometry, view->intrinsics, view->world_from_cam, options.approach, threads);
-  if (options.suction) LabelSuction(geometry, gripper, options, surface, threads, view);
+  if (options.suction)
+    LabelSuction(geometry, gripper, options, surface, threads, view, sweep_index);
 #ifdef BINGRASP_HAVE_FINGER
   if (options.finger) LabelFinger(geometry, gripper, options, surface, threads, view);
 #endif
   LabelRegion(geometry, options, surface, view);
+  if (options.invalid_depth == AnnotateOptions::InvalidDepth::kIgnore) IgnoreInvalidDepth(view);
 }
 
 void AnnotateScene(const SceneGeometry& geometry, const GripperModel& gripper,
                    const AnnotateOptions& options, int threads, SceneRecord* scene) {
-  for (ViewRecord& view : scene->views) AnnotateView(geometry, gripper, options, threads, &view);
+  std::unique_ptr<SweepIndex> index;
+  if (options.suction && !scene->views.empty()) index = std::make_unique<SweepIndex>(geometry);
+  for (ViewRecord& view : scene->views) {
+    AnnotateView(geometry, gripper, options, threads, &view, index.get());
+  }
 }
 
 }  // namespace bingrasp

@@ -13,6 +13,7 @@ namespace bingrasp {
 
 class ConfigMap;
 class ConfigWriter;
+class SweepIndex;
 
 // The reference axis for "reachable" (suction) and the top-down finger approach.
 enum class ApproachReference { kCameraAxis, kWorldDown };
@@ -29,15 +30,18 @@ struct AnnotateOptions {
   double region_corner_distance_m = 0.08;  // corner if this close to two walls
   bool suction = true;                     // write suction labels
   bool finger = true;                      // write finger labels
-  // Spacing of the parallel rays that sweep the gripper's cross-section along the approach
-  // (collision check); obstacles thinner than this can slip between rays, so the labeller
-  // uses min(this, bin wall thickness).
-  double collision_spacing_m = 0.01;
   // Interpolate the mesh's vertex normals at the hit (barycentric) instead of the flat
   // triangle normal, where the two agree within smooth_normal_max_deg (so hard edges of
   // boxes keep their face normal). Curved tessellated objects then get their true normal.
   bool smooth_normals = true;
   double smooth_normal_max_deg = 30.0;
+  // Object pixels where the simulated sensor reports no depth (view.depth == 0: glass, metal,
+  // shadows): `keep` labels them from the exact geometry like every other pixel (a network
+  // then learns grasps where its input has holes); `ignore` makes their suction and finger
+  // labels 255 (no finger angles, no suction mode, no push) so that training skips them.
+  // Recorded with the other options in the scene's config.
+  enum class InvalidDepth { kKeep, kIgnore };
+  InvalidDepth invalid_depth = InvalidDepth::kKeep;
 
   static AnnotateOptions FromConfig(const ConfigMap& section);  // section "annotate"
   void Write(ConfigWriter* out) const;
@@ -64,8 +68,13 @@ SurfaceMap CastPrimary(const SceneGeometry& geometry, const CameraIntrinsics& in
 // Writes labels/suction, labels/suction_mode, scores/suction_seal, scores/suction_wrench,
 // labels/finger, labels/finger_angles, labels/finger_push, scores/finger_width,
 // scores/finger_depth and labels/region into `view` (replacing earlier ones).
+// `sweep_index`: the scene's (annotate/sweep.h), shared by its views; null builds one.
 void AnnotateView(const SceneGeometry& geometry, const GripperModel& gripper,
-                  const AnnotateOptions& options, int threads, ViewRecord* view);
+                  const AnnotateOptions& options, int threads, ViewRecord* view,
+                  const SweepIndex* sweep_index = nullptr);
+// annotate.invalid_depth: ignore on a labelled view: object pixels without sensor depth get
+// suction and finger label 255 (and no mode, angles or push). AnnotateView calls it.
+void IgnoreInvalidDepth(ViewRecord* view);
 // AnnotateView for every view of `scene` (geometry built once from it, reused per view).
 void AnnotateScene(const SceneGeometry& geometry, const GripperModel& gripper,
                    const AnnotateOptions& options, int threads, SceneRecord* scene);

@@ -30,9 +30,12 @@ constexpr uint16_t kOwnerTable = 0xFFFF;
 constexpr double kWallAboveFloor_m = 0.001;
 // Exact contact rays start this many cells outside the 2.5D contact cell.
 constexpr double kRayLeadCells = 1.5;
-constexpr double kLevelMargin_m = 0.0005;  // pad rays stay this far inside the pad's ends
-constexpr int kPadColumns = 4;             // exact rays across the finger width ...
-constexpr int kPadRows = 4;                // ... times heights: 16 = one Embree packet per side
+// Pad rays start this close to the pad's edges and tip (the 0.1 mm contact tolerance of the
+// suction sweep): a surface flush with the tip is contact, and nothing the pad meets is
+// skipped.
+constexpr double kPadInset_m = 1e-4;
+constexpr int kPadColumns = 4;  // exact rays across the finger width ...
+constexpr int kPadRows = 4;     // ... times heights: 16 = one Embree packet per side
 
 using Clock = std::chrono::steady_clock;
 double MsSince(Clock::time_point t0) {
@@ -514,18 +517,18 @@ ExactResult FingerLabeler::ExactCheck(const RotatedMaps& r, int row, int xl, int
   const double X_left = r.X0 + (xl - kRayLeadCells) * m.h;
   const double X_right = r.X0 + (xr + 1 + kRayLeadCells) * m.h;
   const double span = X_right - X_left;
-  const double half_w = std::max(0.0, finger_.width_m / 2 - kLevelMargin_m);
+  const double half_w = std::max(0.0, finger_.width_m / 2 - kPadInset_m);
   if (stats != nullptr) stats->exact_checks += 1;
   ExactResult result;
   double t_side[2] = {0.0, 0.0};
   double q_side[2] = {0.0, 0.0};
-  // One side at a time, 16 rays each (one coherent Embree packet): a grid over the pad,
-  // kPadColumns across its width x kPadRows heights from just above the tip up to the top
-  // of the 2.5D contact (or the pad's end). The first side that fails ends the check.
+  // One side at a time, 16 rays each (one coherent Embree packet): a grid over the whole
+  // pad, kPadColumns across its width (edge to edge) x kPadRows heights from the tip up to
+  // the top of the 2.5D contact (or the pad's end). The first side that fails ends the check.
   for (int side = 0; side < 2; ++side) {
     const double top = side == 0 ? top_l : top_r;
-    const double lo = level - kLevelMargin_m;
-    const double hi = std::min(lo, std::max(top, level - finger_.length_m) + kLevelMargin_m);
+    const double lo = level - kPadInset_m;
+    const double hi = std::min(lo, std::max(top, level - finger_.length_m) + kPadInset_m);
     const double X = side == 0 ? X_left : X_right;
     const Eigen::Vector3d dir = side == 0 ? c : Eigen::Vector3d(-c);
     rays->clear();

@@ -29,7 +29,8 @@
 //     width (for (b)); (a) is two look-ups, (b) a scan along the closing line from each jaw
 //     to the first occupied cell (the 2.5D contact, whose owner must be the target);
 //  3. exact rays (Embree) from just outside each 2.5D contact along +-c_k, on a grid over
-//     the finger pad (5 across its width x 3 heights), give the exact first contacts,
+//     the whole finger pad (4 across its width, edge to edge, x 4 heights from the tip to
+//     the top of the 2.5D contact; 0.1 mm inside the pad's edges), give the exact first contacts,
 //     their normals and the width. Results are cached per (closing line, contact cells,
 //     tip level quantised to level_quantum_m), so flat tops cost a few rays per row.
 // World-down approach with a tilted camera: c_k differs between pixels; the rotated grids

@@ -13,9 +13,6 @@ constexpr double kGravity_m_s2 = 9.81;
 // exactly flush with a part's face does not count as a collision.
 constexpr double kContactEps_m = 1e-4;
 constexpr int kCoarseRingPoints = 16;
-// Rays per OccludedMany call in the sweep: small enough for an early out, large enough to
-// fill 16-wide packets.
-constexpr size_t kSweepBatch = 32;
 
 // Unit vector of `v` orthogonal to `n`, or of `fallback` when v is (nearly) parallel to n.
 Eigen::Vector3d TangentOf(const Eigen::Vector3d& n, const Eigen::Vector3d& v,
@@ -25,94 +22,48 @@ Eigen::Vector3d TangentOf(const Eigen::Vector3d& n, const Eigen::Vector3d& v,
   return t.normalized();
 }
 
-// Samples of an axis-aligned rectangle [x0, x1] x [y0, y1] at `spacing`, edges included;
-// boundary samples come first so that the likeliest collisions end the sweep early.
-void AddRectangle(double x0, double x1, double y0, double y1, double spacing,
-                  std::vector<Eigen::Vector2d>* boundary, std::vector<Eigen::Vector2d>* interior) {
-  x0 += kContactEps_m;
-  x1 -= kContactEps_m;
-  y0 += kContactEps_m;
-  y1 -= kContactEps_m;
-  const int nx = std::max(1, static_cast<int>(std::ceil((x1 - x0) / spacing)));
-  const int ny = std::max(1, static_cast<int>(std::ceil((y1 - y0) / spacing)));
-  for (int j = 0; j <= ny; ++j) {
-    for (int i = 0; i <= nx; ++i) {
-      const Eigen::Vector2d q(x0 + (x1 - x0) * i / nx, y0 + (y1 - y0) * j / ny);
-      const bool edge = i == 0 || j == 0 || i == nx || j == ny;
-      (edge ? boundary : interior)->push_back(q);
-    }
-  }
-}
-
-// Samples of a disc of `radius` at `spacing`: centre plus concentric rings, rim first.
-void AddDisc(double radius, double spacing, std::vector<Eigen::Vector2d>* boundary,
-             std::vector<Eigen::Vector2d>* interior) {
-  radius -= kContactEps_m;
-  const int rings = std::max(1, static_cast<int>(std::ceil(radius / spacing)));
-  for (int k = rings; k >= 1; --k) {
-    const double rk = radius * k / rings;
-    const int n = std::max(6, static_cast<int>(std::ceil(2 * kPi * rk / spacing)));
-    for (int i = 0; i < n; ++i) {
-      const double phi = 2 * kPi * i / n;
-      (k == rings ? boundary : interior)->emplace_back(rk * std::cos(phi), rk * std::sin(phi));
-    }
-  }
-  interior->emplace_back(0.0, 0.0);
-}
-
-struct Part {
-  std::vector<Eigen::Vector2d> boundary, interior;
-  double z_rear, z_front;  // gripper frame at contact (+z towards the object)
-};
-
-std::vector<SuctionEvaluator::SweepRay> BuildSweep(const GripperModel& g, bool fingers_rotated,
-                                                   double spacing, double standoff) {
+// The solids the gripper parts sweep from the standoff to the contact, inset by
+// kContactEps_m on every face (sides and front alike), so a surface flush with a part's face
+// is contact, not collision. The cup stops seal_tolerance short of the cup plane: the seal
+// test owns that slab.
+std::vector<SweptPart> BuildSweep(const GripperModel& g, bool fingers_rotated, double standoff,
+                                  bool cup_only = false) {
   const SuctionCupModel& s = g.suction;
   const FingerModel& f = g.finger;
   const HousingModel& h = g.housing;
+  const double e = kContactEps_m;
   const double finger_base_z = -(s.stroke_m + f.length_m);
-  std::vector<Part> parts;
-  Part housing;
-  housing.z_rear = finger_base_z - h.height_m;
-  housing.z_front = finger_base_z;
-  AddRectangle(-h.size_x_m / 2, h.size_x_m / 2, h.flat_side_offset_m - h.size_y_m,
-               h.flat_side_offset_m, spacing, &housing.boundary, &housing.interior);
-  parts.push_back(housing);
+  std::vector<SweptPart> parts;
+  auto box = [&](double x0, double x1, double y0, double y1, double z_rear, double z_front) {
+    SweptPart part;
+    part.shape = SweptPart::Shape::kBox;
+    part.min = Eigen::Vector2d(x0 + e, y0 + e);
+    part.max = Eigen::Vector2d(x1 - e, y1 - e);
+    part.z0 = z_rear - standoff;
+    part.z1 = z_front - e;
+    if (part.z1 > part.z0 && (part.max.array() > part.min.array()).all()) parts.push_back(part);
+  };
+  auto disc = [&](double radius, double z_rear, double z_front) {
+    SweptPart part;
+    part.shape = SweptPart::Shape::kDisc;
+    part.radius = radius - e;
+    part.z0 = z_rear - standoff;
+    part.z1 = z_front - e;
+    if (part.z1 > part.z0 && part.radius > 0) parts.push_back(part);
+  };
+  // Likeliest collisions first: the cup and the fingers reach furthest.
+  disc(s.cup_radius_m, -s.cup_height_m, -s.seal_tolerance_m);
+  if (cup_only) return parts;
   // f_rot turns each finger about its own long axis: its footprint's sides swap.
   const double fx = fingers_rotated ? f.width_m : f.thickness_m;
   const double fy = fingers_rotated ? f.thickness_m : f.width_m;
-  for (int side = -1; side <= 1; side += 2) {
-    Part finger;
-    finger.z_rear = finger_base_z;
-    finger.z_front = -s.stroke_m;
-    const double inner = f.max_opening_m / 2;
-    const double x0 = side > 0 ? inner : -inner - fx;
-    AddRectangle(x0, x0 + fx, -fy / 2, fy / 2, spacing, &finger.boundary, &finger.interior);
-    parts.push_back(finger);
-  }
-  Part rod;
-  rod.z_rear = finger_base_z;
-  rod.z_front = -s.cup_height_m;
-  AddDisc(s.rod_radius_m, spacing, &rod.boundary, &rod.interior);
-  parts.push_back(rod);
-  Part cup;
-  cup.z_rear = -s.cup_height_m;
-  cup.z_front = -(s.seal_tolerance_m + kContactEps_m);
-  AddDisc(s.cup_radius_m, spacing, &cup.boundary, &cup.interior);
-  parts.push_back(cup);
-
-  std::vector<SuctionEvaluator::SweepRay> rays;
-  auto add = [&](const Part& part, const std::vector<Eigen::Vector2d>& xy) {
-    for (const Eigen::Vector2d& q : xy) {
-      SuctionEvaluator::SweepRay r;
-      r.origin_in_gripper = Eigen::Vector3d(q.x(), q.y(), part.z_rear - standoff);
-      r.length_m = part.z_front - part.z_rear + standoff;
-      if (r.length_m > 0) rays.push_back(r);
-    }
-  };
-  for (const Part& part : parts) add(part, part.boundary);
-  for (const Part& part : parts) add(part, part.interior);
-  return rays;
+  const double inner = f.max_opening_m / 2;
+  box(inner, inner + fx, -fy / 2, fy / 2, finger_base_z, -s.stroke_m);
+  box(-inner - fx, -inner, -fy / 2, fy / 2, finger_base_z, -s.stroke_m);
+  disc(s.rod_radius_m, finger_base_z, -s.cup_height_m);
+  box(-h.size_x_m / 2, h.size_x_m / 2, h.flat_side_offset_m - h.size_y_m, h.flat_side_offset_m,
+      finger_base_z - h.height_m, finger_base_z);
+  return parts;
 }
 
 }  // namespace
@@ -147,8 +98,8 @@ Eigen::Vector3d SurfaceNormalAt(const SceneGeometry& geometry, const AnnotateOpt
 }
 
 SuctionEvaluator::SuctionEvaluator(const SceneGeometry& geometry, const GripperModel& gripper,
-                                   const AnnotateOptions& options)
-    : geometry_(geometry), gripper_(gripper), options_(options) {
+                                   const AnnotateOptions& options, const SweepIndex* index)
+    : geometry_(geometry), gripper_(gripper), options_(options), sweep_index_(index) {
   world_from_bin_rot_ = geometry.bin.world_from_bin.topLeftCorner<3, 3>();
   bin_origin_world_ = geometry.bin.world_from_bin.topRightCorner<3, 1>();
   const int k_ring = gripper.suction.ring_points;
@@ -185,10 +136,13 @@ SuctionEvaluator::SuctionEvaluator(const SceneGeometry& geometry, const GripperM
                          object.world_from_mesh.topLeftCorner<3, 3>().determinant() > 0;
     winding_trusted_.push_back(trusted ? 1 : 0);
   }
-  // Rays closer than the thinnest wall could straddle it unseen.
-  const double spacing = std::min(options.collision_spacing_m, geometry.bin.wall_thickness_m);
-  plain_sweep_ = BuildSweep(gripper, false, spacing, gripper.suction.standoff_m);
-  avoidance_sweep_ = BuildSweep(gripper, true, spacing, gripper.suction.standoff_m);
+  if (sweep_index_ == nullptr) {
+    owned_index_ = std::make_unique<SweepIndex>(geometry);
+    sweep_index_ = owned_index_.get();
+  }
+  plain_sweep_ = BuildSweep(gripper, false, gripper.suction.standoff_m);
+  avoidance_sweep_ = BuildSweep(gripper, true, gripper.suction.standoff_m);
+  cup_sweep_ = BuildSweep(gripper, false, gripper.suction.standoff_m, true);
 }
 
 bool SuctionEvaluator::HitFromInside(const RayHit& hit, const Eigen::Vector3f& dir) const {
@@ -323,25 +277,8 @@ double SuctionEvaluator::WrenchScore(const Eigen::Vector3d& p, const Eigen::Vect
 
 bool SuctionEvaluator::CollisionFree(const Eigen::Vector3d& p,
                                      const Eigen::Matrix3d& world_from_gripper,
-                                     const std::vector<SweepRay>& sweep, Scratch* scratch) const {
-  const Eigen::Vector3f dir = world_from_gripper.col(2).cast<float>();
-  for (size_t begin = 0; begin < sweep.size(); begin += kSweepBatch) {
-    const size_t end = std::min(sweep.size(), begin + kSweepBatch);
-    scratch->rays.clear();
-    for (size_t i = begin; i < end; ++i) {
-      Ray ray;
-      ray.origin = (p + world_from_gripper * sweep[i].origin_in_gripper).cast<float>();
-      ray.dir = dir;
-      ray.tmin = 0.0f;
-      ray.tmax = static_cast<float>(sweep[i].length_m);
-      scratch->rays.push_back(ray);
-    }
-    geometry_.raycast.OccludedMany(scratch->rays, &scratch->occluded);
-    for (uint8_t o : scratch->occluded) {
-      if (o) return false;
-    }
-  }
-  return true;
+                                     const std::vector<SweptPart>& sweep) const {
+  return !sweep_index_->Collides(world_from_gripper, p, sweep);
 }
 
 SuctionResult SuctionEvaluator::Evaluate(const Eigen::Vector3d& p, const Eigen::Vector3d& n,
@@ -361,15 +298,22 @@ SuctionResult SuctionEvaluator::Evaluate(const Eigen::Vector3d& p, const Eigen::
     result.failure = SuctionFailure::kReach;
     return result;
   }
+  // What lies over the lip (suction.h, "one rule"): inside the seal slab it fails the seal;
+  // above it the cup body is there, so anything but the target is a collision of the plain
+  // configuration, and the avoidance one is tried.
+  bool cup_obstructed = false;
   if (!seal_ok) {
-    result.failure = SuctionFailure::kSeal;
-    return result;
+    cup_obstructed = sweep_index_->Collides(PlainFrame(approach), p, cup_sweep_, id);
+    if (!cup_obstructed) {
+      result.failure = SuctionFailure::kSeal;
+      return result;
+    }
   }
   if (!wrench_ok) {
     result.failure = SuctionFailure::kWrench;
     return result;
   }
-  if (CollisionFree(p, PlainFrame(approach), plain_sweep_, scratch)) {
+  if (!cup_obstructed && CollisionFree(p, PlainFrame(approach), plain_sweep_)) {
     result.label = kLabelSuccess;
     result.mode = kSuctionModePlain;
     result.failure = SuctionFailure::kNone;
@@ -386,7 +330,7 @@ SuctionResult SuctionEvaluator::Evaluate(const Eigen::Vector3d& p, const Eigen::
   if (!avoid_wrench_ok) return result;
   const double avoid_seal = SealScore(p, down, id, &avoid_seal_ok, scratch);
   if (!avoid_seal_ok) return result;
-  if (!CollisionFree(p, frame, avoidance_sweep_, scratch)) return result;
+  if (!CollisionFree(p, frame, avoidance_sweep_)) return result;
   result.label = kLabelSuccess;
   result.mode = kSuctionModeAvoidance;
   result.failure = SuctionFailure::kNone;
@@ -397,13 +341,17 @@ SuctionResult SuctionEvaluator::Evaluate(const Eigen::Vector3d& p, const Eigen::
 
 void LabelSuction(const SceneGeometry& geometry, const GripperModel& gripper,
                   const AnnotateOptions& options, const SurfaceMap& surface, int threads,
-                  ViewRecord* view) {
+                  ViewRecord* view, const SweepIndex* index) {
   const int w = surface.width, h = surface.height;
   Raster<uint8_t> label(w, h, 1, kLabelBackground);
   Raster<uint8_t> mode(w, h, 1, kSuctionModeNone);
   Raster<float> seal(w, h, 1, 0.0f);
   Raster<float> wrench(w, h, 1, 0.0f);
-  const SuctionEvaluator evaluator(geometry, gripper, options);
+  // Why each evaluated pixel came out as it did (failure reason, seal and wrench verdicts):
+  // the refinement interpolates only between corners that agree in all of it, so that an
+  // interpolated score never crosses 0.5 where the corners' verdicts do not.
+  Raster<uint8_t> verdict(w, h, 1, 0);
+  const SuctionEvaluator evaluator(geometry, gripper, options, index);
   const Eigen::Vector3d cam_centre = surface.world_from_cam.topRightCorner<3, 1>();
   const size_t num_objects = geometry.objects.size();
   auto is_object = [&](uint32_t id) { return id != kHitNone && id <= num_objects; };
@@ -418,6 +366,9 @@ void LabelSuction(const SceneGeometry& geometry, const GripperModel& gripper,
     mode.at(u, v) = r.mode;
     seal.at(u, v) = r.seal_score;
     wrench.at(u, v) = r.wrench_score;
+    verdict.at(u, v) =
+        static_cast<uint8_t>(static_cast<int>(r.failure) | (r.seal_score >= 0.5f ? 0x10 : 0) |
+                             (r.wrench_score >= 0.5f ? 0x20 : 0));
   };
   const int stride = std::max(1, options.stride);
   // With stride 1, refine_step > 1 evaluates a lattice first and then only the pixels
@@ -473,7 +424,8 @@ void LabelSuction(const SceneGeometry& geometry, const GripperModel& gripper,
             for (int c = 0; c < 4 && agree; ++c) {
               agree = surface.at(cu[c], cv[c]).id == id &&
                       label.at(cu[c], cv[c]) == label.at(u0, v0) &&
-                      mode.at(cu[c], cv[c]) == mode.at(u0, v0);
+                      mode.at(cu[c], cv[c]) == mode.at(u0, v0) &&
+                      verdict.at(cu[c], cv[c]) == verdict.at(u0, v0);
             }
           }
           if (!agree) {

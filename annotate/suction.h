@@ -20,10 +20,17 @@
 //      and torsion |tau_n| <= mu r N. u = the largest of these ratios; wrench score =
 //      clamp(1 - u / 2, 0, 1): again >= 0.5 exactly when the wrench is held.
 //  (d) collision: the gripper (s_out, f_open, f_dft) swept along a from standoff_m to
-//      contact touches nothing: parallel rays over each part's cross-section (cup, rod,
-//      fingers, housing; gripper.h frame, x = bin x projected on the cup plane) at
-//      AnnotateOptions::collision_spacing_m; cup rays stop seal_tolerance short of the cup
-//      plane (the seal test owns that slab).
+//      contact touches nothing: the solids each part sweeps (cup, rod, fingers, housing;
+//      gripper.h frame, x = bin x projected on the cup plane), inset 0.1 mm on every face,
+//      tested exactly against every triangle of the scene (annotate/sweep.h); the cup stops
+//      seal_tolerance short of the cup plane (the seal test owns that slab).
+// One rule for what lies over the lip: the seal test owns the slab up to seal_tolerance
+// above the cup plane, the cup body (and so the collision test) everything above it. A
+// foreign surface (another object, the bin) under a lip point within the slab fails the seal;
+// one higher up (3 mm or 15 mm above the ring alike) is a collision of the cup: when the seal
+// fails and the cup's swept solid meets anything but the target, the failure is (d), not (b),
+// and the avoidance configuration is tried as for any collision (the seal score is then the
+// plain configuration's, or the avoidance one's if that succeeds).
 // If (a)-(c) hold but (d) fails, the collision-avoidance configuration is tried: vertical
 // approach (bin -z), housing flat side (+y) towards the nearest bin wall, fingers turned by
 // 90 deg about their own long axis (f_rot, width and thickness swap); (a)-(d) for that
@@ -32,10 +39,12 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "annotate/annotate.h"
 #include "annotate/gripper.h"
+#include "annotate/sweep.h"
 #include "formats/scene.h"
 #include "gen/scene_geometry.h"
 
@@ -65,8 +74,10 @@ struct SuctionResult {
 // pixel of every view. Evaluate() is const and thread-safe (each thread its own Scratch).
 class SuctionEvaluator {
  public:
+  // `index` (built from `geometry`, may be shared by every view of the scene): null builds
+  // one for this evaluator.
   SuctionEvaluator(const SceneGeometry& geometry, const GripperModel& gripper,
-                   const AnnotateOptions& options);
+                   const AnnotateOptions& options, const SweepIndex* index = nullptr);
 
   struct Scratch {
     std::vector<Ray> rays;
@@ -79,13 +90,9 @@ class SuctionEvaluator {
   SuctionResult Evaluate(const Eigen::Vector3d& p, const Eigen::Vector3d& n, uint32_t instance_id,
                          const Eigen::Vector3d& reference_approach_world, Scratch* scratch) const;
 
-  // Gripper-frame sweep rays (origin at the start of the sweep, length), exposed for tests.
-  struct SweepRay {
-    Eigen::Vector3d origin_in_gripper;
-    double length_m;
-  };
-  const std::vector<SweepRay>& plain_sweep() const { return plain_sweep_; }
-  const std::vector<SweepRay>& avoidance_sweep() const { return avoidance_sweep_; }
+  // Gripper-frame swept solids of the two configurations, exposed for tests.
+  const std::vector<SweptPart>& plain_sweep() const { return plain_sweep_; }
+  const std::vector<SweptPart>& avoidance_sweep() const { return avoidance_sweep_; }
 
   // The checks one at a time (for tests and diagnostics). `approach` is unit, into the
   // object. Seal returns the score and sets *ok.
@@ -96,7 +103,7 @@ class SuctionEvaluator {
   // True when the gripper (world_from_gripper rotation columns x, y, z = approach) sweeping
   // to contact at p touches nothing.
   bool CollisionFree(const Eigen::Vector3d& p, const Eigen::Matrix3d& world_from_gripper,
-                     const std::vector<SweepRay>& sweep, Scratch* scratch) const;
+                     const std::vector<SweptPart>& sweep) const;
   // Gripper orientations of the two configurations at p.
   Eigen::Matrix3d PlainFrame(const Eigen::Vector3d& approach) const;
   Eigen::Matrix3d AvoidanceFrame(const Eigen::Vector3d& p) const;
@@ -115,8 +122,11 @@ class SuctionEvaluator {
   // True when a ray along `dir` that hit object `id` met the surface from inside (the ray
   // started inside the object: the surface there lies above the ray's start).
   bool HitFromInside(const RayHit& hit, const Eigen::Vector3f& dir) const;
-  std::vector<SweepRay> plain_sweep_;
-  std::vector<SweepRay> avoidance_sweep_;
+  const SweepIndex* sweep_index_ = nullptr;
+  std::unique_ptr<SweepIndex> owned_index_;
+  std::vector<SweptPart> plain_sweep_;
+  std::vector<SweptPart> avoidance_sweep_;
+  std::vector<SweptPart> cup_sweep_;  // the cup of plain_sweep_ alone
 };
 
 // The outward unit normal at a primary hit (smoothed per AnnotateOptions), facing the ray.
@@ -124,8 +134,9 @@ Eigen::Vector3d SurfaceNormalAt(const SceneGeometry& geometry, const AnnotateOpt
                                 const RayHit& hit, const Eigen::Vector3d& ray_dir_world);
 
 // Writes labels/suction, labels/suction_mode, scores/suction_seal, scores/suction_wrench.
+// `index`: the scene's SweepIndex when the caller keeps one for all views (null: built here).
 void LabelSuction(const SceneGeometry& geometry, const GripperModel& gripper,
                   const AnnotateOptions& options, const SurfaceMap& surface, int threads,
-                  ViewRecord* view);
+                  ViewRecord* view, const SweepIndex* index = nullptr);
 
 }  // namespace bingrasp

@@ -132,7 +132,6 @@ int main(int argc, char** argv) {
   app.add_option("--inner-rings", gripper.suction.inner_rings, "inner rings (holes, bumps)");
   app.add_option("--refine-step", options.refine_step,
                  "lattice step of the refinement (1 = exact)");
-  app.add_option("--collision-spacing", options.collision_spacing_m, "sweep ray spacing, m");
   std::string objects_path, write_scene_path;
   app.add_option("--objects", objects_path,
                  "object manifest: bench on 20 of its objects instead of primitives");

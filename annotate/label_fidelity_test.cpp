@@ -1,0 +1,249 @@
+// Label fidelity (issue 15): exact collision sweeps, the rule for what lies over the suction
+// lip, refinement that never copies across a verdict change, whole-pad finger contacts, the
+// invalid-depth policy. Each case is analytic: its answer follows from the geometry alone.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <string>
+
+#include "annotate/annotate.h"
+#include "annotate/finger.h"
+#include "annotate/suction.h"
+#include "annotate/sweep.h"
+#include "annotate/test_scenes.h"
+#include "formats/config.h"
+#include "formats/labels.h"
+#include "formats/primitives.h"
+
+namespace bingrasp {
+namespace {
+
+using testing_scenes::Pose;
+using testing_scenes::TestScene;
+using testing_scenes::TopDownView;
+using testing_scenes::Translation;
+
+// ---- exact sweep (item 1) ----
+
+SweptPart UnitBoxPart() {
+  SweptPart p;
+  p.shape = SweptPart::Shape::kBox;
+  p.min = Eigen::Vector2d(-1, -1);
+  p.max = Eigen::Vector2d(1, 1);
+  p.z0 = -1;
+  p.z1 = 1;
+  return p;
+}
+
+TEST(SweepExact, TriangleAgainstABoxPrism) {
+  const SweptPart box = UnitBoxPart();
+  // Crossing the prism with every vertex outside it (no vertex test could see this).
+  EXPECT_TRUE(TriangleMeetsPart({-5, 0.5, 0}, {5, 0.5, 0}, {0, 9, 0}, box));
+  // Beside it, parallel to a side face, 1e-6 away.
+  EXPECT_FALSE(TriangleMeetsPart({1 + 1e-6, -5, -5}, {1 + 1e-6, 5, -5}, {1 + 1e-6, 0, 5}, box));
+  // Touching a side face counts.
+  EXPECT_TRUE(TriangleMeetsPart({1, -5, -5}, {1, 5, -5}, {1, 0, 5}, box));
+  // Above the slab, over the cross-section.
+  EXPECT_FALSE(TriangleMeetsPart({-5, -5, 1.01}, {5, -5, 1.01}, {0, 5, 1.5}, box));
+  // Slanted: the part of the triangle inside the slab misses the square, the rest is above.
+  EXPECT_FALSE(TriangleMeetsPart({3, 0, 0}, {4, 0, 0}, {0, 0, 3}, box));
+  // The same slant crossing lower: its slab part reaches x = 1 - 0.5.
+  EXPECT_TRUE(TriangleMeetsPart({1.5, 0, -1}, {4, 0, -1}, {0, 0, 2}, box));
+  // Diagonal corner cut: the segment x + y = 2.01 misses the square's corner (1, 1).
+  EXPECT_FALSE(TriangleMeetsPart({2.01, 0, -3}, {0, 2.01, -3}, {1.005, 1.005, 3}, box));
+  EXPECT_TRUE(TriangleMeetsPart({1.99, 0, -3}, {0, 1.99, -3}, {0.995, 0.995, 3}, box));
+}
+
+TEST(SweepExact, TriangleAgainstADiscPrism) {
+  SweptPart disc;
+  disc.shape = SweptPart::Shape::kDisc;
+  disc.radius = 1.0;
+  disc.z0 = 0;
+  disc.z1 = 1;
+  // The square's corner region: a segment at distance 1.01 from the axis misses the disc
+  // although it crosses the disc's bounding square.
+  const double d = 1.01 * std::sqrt(2.0);
+  EXPECT_FALSE(TriangleMeetsPart({d, 0, 0.5}, {0, d, 0.5}, {d, d, 0.5}, disc));
+  const double e = 0.99 * std::sqrt(2.0);
+  EXPECT_TRUE(TriangleMeetsPart({e, 0, 0.5}, {0, e, 0.5}, {e, e, 0.5}, disc));
+  // A large triangle around the axis (no edge near it): inside.
+  EXPECT_TRUE(TriangleMeetsPart({-9, -9, 0.5}, {9, -9, 0.5}, {0, 9, 0.5}, disc));
+}
+
+// A flat box whose top centre is the contact (x = 0, y = 0, z = top), an upright post of
+// `side` x `side` on it inside a finger's swept volume (plain configuration: fingers along
+// bin x at 42.5..50.5 mm from the cup axis, y within +-10 mm), between the 10 mm-spaced
+// rays of the old ray sweep.
+SuctionResult SuctionNextToAPost(double side_m) {
+  TestScene scene;
+  const double top = 0.05;
+  scene.Add("target", MakeBox({0.2, 0.2, top}), 0.05, Translation(0, 0, top / 2));
+  scene.Add("post", MakeBox({side_m, side_m, 0.08}), 0.01, Translation(0.0465, 0.004, top + 0.04));
+  const SceneGeometry& g = scene.Build();
+  AnnotateOptions options;
+  const SuctionEvaluator evaluator(g, GripperModel(), options);
+  SuctionEvaluator::Scratch scratch;
+  return evaluator.Evaluate({0, 0, top}, {0, 0, 1}, 1, -Eigen::Vector3d::UnitZ(), &scratch);
+}
+
+TEST(SweepExact, PostsThinnerThanAnyRaySpacingInsideAFingerSweepCollide) {
+  for (double side : {0.004, 0.0005}) {
+    const SuctionResult r = SuctionNextToAPost(side);
+    EXPECT_FALSE(r.plain_collision_free) << side * 1000 << " mm post";
+    EXPECT_FALSE(r.label == kLabelSuccess && r.mode == kSuctionModePlain) << side * 1000 << " mm";
+  }
+}
+
+// The suction sweep's parts keep 0.1 mm from every face: front faces of finger, rod and
+// housing too (the cup's always did). An obstacle intruding 0.05 mm past the front face of
+// the finger is flush contact, 0.2 mm is a collision.
+TEST(SweepExact, FrontFacesAreInsetLikeTheCup) {
+  const GripperModel gripper;
+  for (double intrusion : {0.00005, 0.0002}) {
+    TestScene scene;
+    const double top = 0.05;
+    scene.Add("target", MakeBox({0.2, 0.2, top}), 0.05, Translation(0, 0, top / 2));
+    // Under the +x finger: its front face is stroke_m above the contact plane.
+    const double h = gripper.suction.stroke_m + intrusion;
+    scene.Add("block", MakeBox({0.004, 0.01, h}), 0.01, Translation(0.0465, 0, top + h / 2));
+    const SceneGeometry& g = scene.Build();
+    const SuctionEvaluator evaluator(g, gripper, AnnotateOptions());
+    SuctionEvaluator::Scratch scratch;
+    const SuctionResult r =
+        evaluator.Evaluate({0, 0, top}, {0, 0, 1}, 1, -Eigen::Vector3d::UnitZ(), &scratch);
+    EXPECT_EQ(r.plain_collision_free, intrusion < 1e-4) << intrusion * 1000 << " mm";
+  }
+}
+
+// ---- one rule over the lip (item 4) ----
+
+// A neighbour box hanging over part of the lip ring (x from 8 mm, ring radius 10 mm) with
+// its underside `gap_m` above the target's top, `thickness_m` thick.
+SuctionResult SuctionUnderANeighbour(double gap_m, double thickness_m) {
+  TestScene scene;
+  const double top = 0.05;
+  scene.Add("target", MakeBox({0.2, 0.2, top}), 0.05, Translation(0, 0, top / 2));
+  scene.Add("neighbour", MakeBox({0.03, 0.04, thickness_m}), 0.05,
+            Translation(0.008 + 0.015, 0, top + gap_m + thickness_m / 2));
+  const SceneGeometry& g = scene.Build();
+  const SuctionEvaluator evaluator(g, GripperModel(), AnnotateOptions());
+  SuctionEvaluator::Scratch scratch;
+  return evaluator.Evaluate({0, 0, top}, {0, 0, 1}, 1, -Eigen::Vector3d::UnitZ(), &scratch);
+}
+
+TEST(SuctionLipRule, ANeighbourAboveTheSealSlabIsACollisionAtAnyHeight) {
+  // 5 mm and 12 mm above the ring: the cup body would be there (seal slab: 3 mm).
+  for (double gap : {0.005, 0.012}) {
+    const SuctionResult r = SuctionUnderANeighbour(gap, 0.01);
+    EXPECT_EQ(r.label, kLabelFailure) << gap;
+    EXPECT_EQ(static_cast<int>(r.failure), static_cast<int>(SuctionFailure::kCollision))
+        << "neighbour " << gap * 1000 << " mm above the ring";
+  }
+  // A plate within the slab (0.5-2.5 mm above the ring): the lip lands on it, the seal fails.
+  const SuctionResult r = SuctionUnderANeighbour(0.0005, 0.002);
+  EXPECT_EQ(static_cast<int>(r.failure), static_cast<int>(SuctionFailure::kSeal));
+}
+
+// ---- invalid depth policy (item 12) ----
+
+TEST(InvalidDepth, IgnoreMakesObjectPixelsWithoutSensorDepth255AndKeepLeavesThem) {
+  TestScene scene;
+  scene.Add("box", MakeBox({0.06, 0.03, 0.03}), 0.05, Translation(0, 0, 0.015));
+  const SceneGeometry& g = scene.Build();
+  ViewRecord view = TopDownView({0, 0, 0.45}, 161, 121, 200.0);
+  view.depth = Raster<float>(161, 121, 1, 0.42f);
+  for (int v = 0; v < 121; ++v) {
+    for (int u = 0; u < 80; ++u) view.depth.at(u, v) = 0.0f;  // left half: no sensor depth
+  }
+  AnnotateOptions keep, ignore;
+  ignore.invalid_depth = AnnotateOptions::InvalidDepth::kIgnore;
+  ViewRecord kept = view, ignored = view;
+  AnnotateView(g, GripperModel(), keep, 2, &kept);
+  AnnotateView(g, GripperModel(), ignore, 2, &ignored);
+  int holes = 0, valid = 0;
+  for (int v = 0; v < 121; ++v) {
+    for (int u = 0; u < 161; ++u) {
+      for (const char* name : {"suction", "finger"}) {
+        const uint8_t k = kept.labels_u8.at(name).at(u, v);
+        const uint8_t i = ignored.labels_u8.at(name).at(u, v);
+        const bool object = k == kLabelSuccess || k == kLabelFailure;
+        if (u < 80 && object) {
+          ++holes;
+          EXPECT_EQ(i, kLabelIgnore);
+        } else {
+          valid += object;
+          EXPECT_EQ(i, k);
+        }
+      }
+      if (u < 80) {
+        EXPECT_EQ(ignored.labels_u16.at("finger_angles").at(u, v), 0);
+        if (kept.labels_u8.at("suction").at(u, v) != kLabelBackground) {
+          EXPECT_EQ(ignored.labels_u8.at("suction_mode").at(u, v), kSuctionModeNone);
+        }
+      }
+    }
+  }
+  EXPECT_GT(holes, 200);
+  EXPECT_GT(valid, 200);
+  // The policy is part of the recorded options.
+  ConfigWriter writer;
+  ignore.Write(&writer);
+  EXPECT_NE(writer.Text().find("invalid_depth: ignore"), std::string::npos) << writer.Text();
+}
+
+// ---- whole-pad finger contacts from the tip (items 6, 8) ----
+
+// Appends `b` (moved by world_from_b) to `a`.
+void Append(const TriangleMesh& b, const Eigen::Matrix4d& a_from_b, TriangleMesh* a) {
+  const int offset = static_cast<int>(a->positions_m.size());
+  for (const Eigen::Vector3f& p : b.positions_m) {
+    a->positions_m.push_back((a_from_b * p.cast<double>().homogeneous()).head<3>().cast<float>());
+  }
+  for (const Eigen::Vector3i& t : b.triangles) {
+    a->triangles.push_back(t + Eigen::Vector3i::Constant(offset));
+  }
+}
+
+// A 20 mm cube on a 0.4 mm thick square foot turned by 45 deg (a diamond reaching 19.8 mm from
+// the centre), one mesh. Grasped 20.25 mm deep the tips are 0.15 mm above the floor: the
+// foot's faces (normals at 45 deg to the closing direction of bins 5-7) are the first
+// contacts, 0.25 mm above the tips, so those bins must fail (outside the 26.6 deg cone).
+TEST(FingerPad, ContactsJustAboveTheTipCountABlockOnAThinTurnedFootFails) {
+  const double foot = 0.0004, cube = 0.02;
+  TriangleMesh mesh = MakeBox({cube, cube, cube}, {0, 0, foot + cube / 2});
+  Eigen::Matrix4d turn = Eigen::Matrix4d::Identity();
+  turn.topLeftCorner<3, 3>() =
+      Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  Append(MakeBox({0.028, 0.028, foot}, {0, 0, foot / 2}), turn, &mesh);
+  TestScene scene;
+  scene.Add("footed", mesh, 0.1, Translation(0, 0, 0));
+  const SceneGeometry& g = scene.Build();
+  ViewRecord view = TopDownView({0, 0, 0.45}, 161, 121, 400.0);
+  GripperModel gripper;
+  gripper.finger.grasp_depths_m = {foot + cube - 0.00015};
+  FingerLabelOptions finger_options;
+  finger_options.level_quantum_m = 1e-6;
+  AnnotateOptions options;
+  const SurfaceMap surface =
+      CastPrimary(g, view.intrinsics, view.world_from_cam, options.approach, 2);
+  LabelFinger(g, gripper, options, finger_options, surface, 2, &view);
+  int top_pixels = 0, near_x_bins = 0;
+  const uint16_t bins_5_to_7 = (1u << 5) | (1u << 6) | (1u << 7);
+  for (int v = 0; v < surface.height; ++v) {
+    for (int u = 0; u < surface.width; ++u) {
+      const RayHit& hit = surface.at(u, v);
+      if (hit.id != 1) continue;
+      const Eigen::Vector3f p = surface.point_world[static_cast<size_t>(v) * surface.width + u];
+      if (std::abs(p.z() - (foot + cube)) > 1e-5) continue;  // the cube's top only
+      ++top_pixels;
+      near_x_bins += (view.labels_u16.at("finger_angles").at(u, v) & bins_5_to_7) != 0;
+    }
+  }
+  EXPECT_GT(top_pixels, 200);
+  EXPECT_EQ(near_x_bins, 0) << "bins 5-7 pass on " << near_x_bins << " of " << top_pixels
+                            << " pixels: the foot's faces under the pad were not probed";
+}
+
+}  // namespace
+}  // namespace bingrasp

@@ -1,0 +1,285 @@
+#include "annotate/sweep.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace bingrasp {
+
+namespace {
+
+constexpr int kLeafTriangles = 4;
+constexpr int kMaxParts = 32;  // part masks are 32-bit
+constexpr int kStackDepth = 96;
+
+struct Box3 {
+  Eigen::Vector3f min = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity());
+  Eigen::Vector3f max = Eigen::Vector3f::Constant(-std::numeric_limits<float>::infinity());
+  void Add(const Eigen::Vector3f& p) {
+    min = min.cwiseMin(p);
+    max = max.cwiseMax(p);
+  }
+  void Add(const Box3& b) {
+    min = min.cwiseMin(b.min);
+    max = max.cwiseMax(b.max);
+  }
+};
+
+// 2D convex polygon (the clipped triangle projected onto the cross-section plane).
+struct Polygon2 {
+  std::array<Eigen::Vector2d, 8> q;
+  int n = 0;
+};
+
+// Clips triangle abc to z0 <= z <= z1 and projects it onto xy.
+Polygon2 ClipToSlab(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                    double z0, double z1) {
+  std::array<Eigen::Vector3d, 8> in{a, b, c}, out;
+  int n = 3;
+  auto clip = [&](double bound, double sign) {  // keeps sign * (z - bound) <= 0
+    int m = 0;
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d& p = in[i];
+      const Eigen::Vector3d& q = in[(i + 1) % n];
+      const double dp = sign * (p.z() - bound), dq = sign * (q.z() - bound);
+      if (dp <= 0) out[m++] = p;
+      if ((dp < 0 && dq > 0) || (dp > 0 && dq < 0)) out[m++] = p + (q - p) * (dp / (dp - dq));
+    }
+    n = m;
+    in = out;
+  };
+  clip(z1, 1.0);
+  if (n > 0) clip(z0, -1.0);
+  Polygon2 poly;
+  poly.n = n;
+  for (int i = 0; i < n; ++i) poly.q[i] = in[i].head<2>();
+  return poly;
+}
+
+bool PolygonMeetsBox(const Polygon2& poly, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+  Eigen::Vector2d pmin = poly.q[0], pmax = poly.q[0];
+  for (int i = 1; i < poly.n; ++i) {
+    pmin = pmin.cwiseMin(poly.q[i]);
+    pmax = pmax.cwiseMax(poly.q[i]);
+  }
+  if ((pmin.array() > hi.array()).any() || (pmax.array() < lo.array()).any()) return false;
+  // Separating axes: the box's (done above) and each polygon edge's normal.
+  const Eigen::Vector2d centre = (lo + hi) / 2, half = (hi - lo) / 2;
+  for (int i = 0; i < poly.n; ++i) {
+    const Eigen::Vector2d e = poly.q[(i + 1) % poly.n] - poly.q[i];
+    const Eigen::Vector2d nrm(-e.y(), e.x());
+    if (nrm.squaredNorm() < 1e-30) continue;
+    double smin = std::numeric_limits<double>::infinity(), smax = -smin;
+    for (int k = 0; k < poly.n; ++k) {
+      const double s = nrm.dot(poly.q[k]);
+      smin = std::min(smin, s);
+      smax = std::max(smax, s);
+    }
+    const double c = nrm.dot(centre);
+    const double r = half.x() * std::abs(nrm.x()) + half.y() * std::abs(nrm.y());
+    if (smin > c + r || smax < c - r) return false;
+  }
+  return true;
+}
+
+bool PolygonMeetsDisc(const Polygon2& poly, double radius) {
+  const double r2 = radius * radius;
+  bool all_left = true, all_right = true;
+  for (int i = 0; i < poly.n; ++i) {
+    const Eigen::Vector2d& p = poly.q[i];
+    const Eigen::Vector2d e = poly.q[(i + 1) % poly.n] - p;
+    // Distance from the origin to the edge segment.
+    const double len2 = e.squaredNorm();
+    const double t = len2 > 0 ? std::clamp(-p.dot(e) / len2, 0.0, 1.0) : 0.0;
+    if ((p + t * e).squaredNorm() <= r2) return true;
+    const double cross = e.x() * (-p.y()) - e.y() * (-p.x());
+    all_left = all_left && cross >= 0;
+    all_right = all_right && cross <= 0;
+  }
+  return poly.n >= 3 && (all_left || all_right);  // the origin inside the polygon
+}
+
+}  // namespace
+
+bool TriangleMeetsPart(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                       const SweptPart& part) {
+  if (std::max({a.z(), b.z(), c.z()}) < part.z0 || std::min({a.z(), b.z(), c.z()}) > part.z1) {
+    return false;
+  }
+  const Polygon2 poly = ClipToSlab(a, b, c, part.z0, part.z1);
+  if (poly.n == 0) return false;
+  if (part.shape == SweptPart::Shape::kBox) return PolygonMeetsBox(poly, part.min, part.max);
+  return PolygonMeetsDisc(poly, part.radius);
+}
+
+// A bounding volume hierarchy over one mesh's triangles (mesh frame, float).
+struct SweepIndex::Tree {
+  struct Node {
+    Box3 box;
+    int first = 0;  // leaf: first triangle; inner: left child (right = left + 1)
+    int count = 0;  // leaf: triangles; 0 = inner node
+  };
+  std::vector<Node> nodes;
+  std::vector<std::array<Eigen::Vector3f, 3>> triangles;
+  Box3 bounds;
+
+  explicit Tree(const TriangleMesh& mesh) {
+    const size_t n = mesh.triangles.size();
+    std::vector<std::array<Eigen::Vector3f, 3>> tris;
+    tris.reserve(n);
+    for (const Eigen::Vector3i& t : mesh.triangles) {
+      tris.push_back({mesh.positions_m[t[0]], mesh.positions_m[t[1]], mesh.positions_m[t[2]]});
+    }
+    std::vector<int> order(n);
+    std::vector<Eigen::Vector3f> centroid(n);
+    for (size_t i = 0; i < n; ++i) {
+      order[i] = static_cast<int>(i);
+      centroid[i] = (tris[i][0] + tris[i][1] + tris[i][2]) / 3.0f;
+    }
+    nodes.reserve(2 * n / kLeafTriangles + 2);
+    nodes.emplace_back();
+    Build(0, 0, static_cast<int>(n), tris, centroid, &order);
+    triangles.reserve(n);
+    for (int i : order) triangles.push_back(tris[i]);
+    bounds = nodes[0].box;
+  }
+
+  void Build(int node, int begin, int end, const std::vector<std::array<Eigen::Vector3f, 3>>& tris,
+             const std::vector<Eigen::Vector3f>& centroid, std::vector<int>* order) {
+    Box3 box, cbox;
+    for (int i = begin; i < end; ++i) {
+      for (const Eigen::Vector3f& p : tris[(*order)[i]]) box.Add(p);
+      cbox.Add(centroid[(*order)[i]]);
+    }
+    nodes[node].box = box;
+    if (end - begin <= kLeafTriangles) {
+      nodes[node].first = begin;
+      nodes[node].count = end - begin;
+      return;
+    }
+    int axis = 0;
+    const Eigen::Vector3f extent = cbox.max - cbox.min;
+    if (extent.y() > extent[axis]) axis = 1;
+    if (extent.z() > extent[axis]) axis = 2;
+    const int mid = (begin + end) / 2;
+    std::nth_element(order->begin() + begin, order->begin() + mid, order->begin() + end,
+                     [&](int x, int y) { return centroid[x][axis] < centroid[y][axis]; });
+    const int left = static_cast<int>(nodes.size());
+    nodes.emplace_back();
+    nodes.emplace_back();
+    nodes[node].first = left;
+    nodes[node].count = 0;
+    Build(left, begin, mid, tris, centroid, order);
+    Build(left + 1, mid, end, tris, centroid, order);
+  }
+};
+
+struct SweepIndex::Instance {
+  uint32_t id = 0;  // instance id; 0 for the bin and table
+  const Tree* tree = nullptr;
+  Eigen::Matrix3d linear = Eigen::Matrix3d::Identity();  // world_from_mesh
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+};
+
+SweepIndex::SweepIndex(const SceneGeometry& geometry) {
+  std::unordered_map<const TriangleMesh*, const Tree*> shared;
+  for (const ObjectGeometry& object : geometry.objects) {
+    if (object.asset == nullptr || object.asset->mesh.triangles.empty()) continue;
+    const TriangleMesh* mesh = &object.asset->mesh;
+    auto it = shared.find(mesh);
+    if (it == shared.end()) {
+      trees_.push_back(std::make_unique<Tree>(*mesh));
+      it = shared.emplace(mesh, trees_.back().get()).first;
+    }
+    Instance instance;
+    instance.id = object.instance_id;
+    instance.tree = it->second;
+    instance.linear = object.world_from_mesh.topLeftCorner<3, 3>();
+    instance.translation = object.world_from_mesh.topRightCorner<3, 1>();
+    instances_.push_back(instance);
+  }
+  // Bin and table: already in world coordinates.
+  TriangleMesh world = BinMesh(geometry.bin);
+  const TriangleMesh table = TableMesh(geometry.bin);
+  const int offset = static_cast<int>(world.positions_m.size());
+  world.positions_m.insert(world.positions_m.end(), table.positions_m.begin(),
+                           table.positions_m.end());
+  for (const Eigen::Vector3i& t : table.triangles) {
+    world.triangles.push_back(t + Eigen::Vector3i::Constant(offset));
+  }
+  trees_.push_back(std::make_unique<Tree>(world));
+  Instance statics;
+  statics.tree = trees_.back().get();
+  instances_.push_back(statics);
+}
+
+SweepIndex::~SweepIndex() = default;
+
+bool SweepIndex::Collides(const Eigen::Matrix3d& world_from_gripper_rot,
+                          const Eigen::Vector3d& gripper_origin_world,
+                          const std::vector<SweptPart>& parts, uint32_t skip_instance_id) const {
+  const int n_parts = std::min<int>(kMaxParts, static_cast<int>(parts.size()));
+  std::array<Eigen::Vector3d, kMaxParts> part_lo, part_hi;
+  for (int k = 0; k < n_parts; ++k) {
+    const SweptPart& p = parts[k];
+    if (p.shape == SweptPart::Shape::kBox) {
+      part_lo[k] = Eigen::Vector3d(p.min.x(), p.min.y(), p.z0);
+      part_hi[k] = Eigen::Vector3d(p.max.x(), p.max.y(), p.z1);
+    } else {
+      part_lo[k] = Eigen::Vector3d(-p.radius, -p.radius, p.z0);
+      part_hi[k] = Eigen::Vector3d(p.radius, p.radius, p.z1);
+    }
+  }
+  const uint32_t all = n_parts == 32 ? 0xFFFFFFFFu : ((1u << n_parts) - 1);
+  const Eigen::Matrix3d gripper_from_world = world_from_gripper_rot.transpose();
+  for (const Instance& inst : instances_) {
+    if (skip_instance_id != 0 && inst.id == skip_instance_id) continue;
+    // mesh frame -> gripper frame: q = A v + t.
+    const Eigen::Matrix3d A = gripper_from_world * inst.linear;
+    const Eigen::Vector3d t = gripper_from_world * (inst.translation - gripper_origin_world);
+    const Eigen::Matrix3d A_abs = A.cwiseAbs();
+    // Parts a node's box (conservatively, its bounds in the gripper frame) may touch.
+    auto overlapping = [&](const Box3& box, uint32_t mask) {
+      const Eigen::Vector3d c = A * ((box.min + box.max) * 0.5f).cast<double>() + t;
+      const Eigen::Vector3d e = A_abs * ((box.max - box.min) * 0.5f).cast<double>();
+      const Eigen::Vector3d lo = c - e, hi = c + e;
+      uint32_t out = 0;
+      for (int k = 0; k < n_parts; ++k) {
+        if (!(mask & (1u << k))) continue;
+        if ((lo.array() <= part_hi[k].array()).all() && (hi.array() >= part_lo[k].array()).all()) {
+          out |= 1u << k;
+        }
+      }
+      return out;
+    };
+    const Tree& tree = *inst.tree;
+    if (tree.nodes.empty()) continue;
+    std::array<std::pair<int, uint32_t>, kStackDepth> stack;
+    int top = 0;
+    const uint32_t root_mask = overlapping(tree.nodes[0].box, all);
+    if (root_mask) stack[top++] = {0, root_mask};
+    while (top > 0) {
+      const auto [index, mask] = stack[--top];
+      const Tree::Node& node = tree.nodes[index];
+      if (node.count == 0) {
+        for (int child = node.first; child <= node.first + 1; ++child) {
+          const uint32_t m = overlapping(tree.nodes[child].box, mask);
+          if (m && top < kStackDepth) stack[top++] = {child, m};
+        }
+        continue;
+      }
+      for (int i = node.first; i < node.first + node.count; ++i) {
+        const auto& tri = tree.triangles[i];
+        const Eigen::Vector3d a = A * tri[0].cast<double>() + t;
+        const Eigen::Vector3d b = A * tri[1].cast<double>() + t;
+        const Eigen::Vector3d c = A * tri[2].cast<double>() + t;
+        for (int k = 0; k < n_parts; ++k) {
+          if ((mask & (1u << k)) && TriangleMeetsPart(a, b, c, parts[k])) return true;
+        }
+      }
+    }
+  }
+  return false;
+}
+
+}  // namespace bingrasp
