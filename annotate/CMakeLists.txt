@@ -1,3 +1,2 @@
 bingrasp_module(annotate
-  PUBLIC_LIBS bingrasp_gen
-  PRIVATE_LIBS nlohmann_json::nlohmann_json)
+  PUBLIC_LIBS bingrasp_geometry)

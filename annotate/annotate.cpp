@@ -7,16 +7,13 @@
 #include <mutex>
 #include <thread>
 
+#include "annotate/finger.h"
 #include "annotate/region.h"
 #include "annotate/suction.h"
 #include "annotate/sweep.h"
 #include "formats/config.h"
 #include "formats/error.h"
 #include "formats/labels.h"
-#if __has_include("annotate/finger.h")
-#include "annotate/finger.h"
-#define BINGRASP_HAVE_FINGER 1
-#endif
 
 namespace bingrasp {
 
@@ -208,9 +205,7 @@ void AnnotateView(const SceneGeometry& geometry, const GripperModel& gripper,
       CastPrimary(geometry, view->intrinsics, view->world_from_cam, options.approach, threads);
   if (options.suction)
     LabelSuction(geometry, gripper, options, surface, threads, view, sweep_index);
-#ifdef BINGRASP_HAVE_FINGER
   if (options.finger) LabelFinger(geometry, gripper, options, surface, threads, view);
-#endif
   LabelRegion(geometry, options, surface, view);
   if (options.invalid_depth == AnnotateOptions::InvalidDepth::kIgnore) IgnoreInvalidDepth(view);
 }

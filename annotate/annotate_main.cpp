@@ -18,7 +18,7 @@
 #include "formats/image_io.h"
 #include "formats/manifest.h"
 #include "formats/scene_io.h"
-#include "gen/scene_geometry.h"
+#include "geometry/scene_geometry.h"
 
 namespace fs = std::filesystem;
 

@@ -46,7 +46,7 @@
 #include "annotate/annotate.h"
 #include "annotate/gripper.h"
 #include "formats/scene.h"
-#include "gen/scene_geometry.h"
+#include "geometry/scene_geometry.h"
 
 namespace bingrasp {
 

@@ -13,7 +13,7 @@
 
 #include "annotate/annotate.h"
 #include "formats/scene.h"
-#include "gen/scene_geometry.h"
+#include "geometry/scene_geometry.h"
 
 namespace bingrasp {
 

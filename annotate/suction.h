@@ -46,7 +46,7 @@
 #include "annotate/gripper.h"
 #include "annotate/sweep.h"
 #include "formats/scene.h"
-#include "gen/scene_geometry.h"
+#include "geometry/scene_geometry.h"
 
 namespace bingrasp {
 

@@ -15,7 +15,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "gen/scene_geometry.h"
+#include "geometry/scene_geometry.h"
 
 namespace bingrasp {
 

@@ -12,7 +12,7 @@
 #include "formats/mass_properties.h"
 #include "formats/primitives.h"
 #include "formats/scene.h"
-#include "gen/scene_geometry.h"
+#include "geometry/scene_geometry.h"
 
 namespace bingrasp {
 namespace testing_scenes {

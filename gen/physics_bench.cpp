@@ -14,8 +14,8 @@
 #include "formats/cli.h"
 #include "formats/manifest.h"
 #include "formats/primitives.h"
-#include "gen/collision_fixtures.h"
 #include "gen/physics.h"
+#include "testing/collision_fixtures.h"
 
 namespace bingrasp {
 namespace {

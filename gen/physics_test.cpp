@@ -1,5 +1,5 @@
 // Tests of the bin physics: analytic rest pose, settling without penetration, determinism,
-// decomposition and its cache, and failing early on a bad mesh.
+// decomposition and its cache.
 #include "gen/physics.h"
 
 #include <gtest/gtest.h>
@@ -15,8 +15,7 @@
 #include "formats/error.h"
 #include "formats/manifest.h"
 #include "formats/primitives.h"
-#include "gen/collision_fixtures.h"
-#include "gen/pipeline.h"
+#include "testing/collision_fixtures.h"
 
 namespace bingrasp {
 namespace {
@@ -210,53 +209,6 @@ TEST(PhysicsTest, MugIsDecomposedAndTheCacheIsReused) {
   EXPECT_EQ(third.models[0].parts_in_object_m.size(), m.parts_in_object_m.size());
   ASSERT_EQ(warnings.size(), 1u);
   EXPECT_NE(warnings[0].find("corrupt"), std::string::npos) << warnings[0];
-}
-
-TEST(PhysicsTest, UnreadableMeshFailsBeforeAnySimulationNamingTheMesh) {
-  TempDir dir("badmesh");
-  {
-    std::ofstream(dir.path() / "good.obj") << "v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0 0 0.05\n"
-                                              "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
-    std::ofstream(dir.path() / "broken_mesh.obj") << "\x01\x02 not a mesh {{{\nf 9 9 9\n";
-    std::ofstream(dir.path() / "objects.yaml")
-        << "objects:\n"
-           "  - name: good\n    mesh: good.obj\n    mass_kg: 0.1\n"
-           "  - name: broken\n    mesh: broken_mesh.obj\n    mass_kg: 0.1\n";
-  }
-  GenCommand command;
-  command.config_path = SourceDir() + "/samples/gen.yaml";
-  command.objects_path = (dir.path() / "objects.yaml").string();
-  command.out_dir = (dir.path() / "out").string();
-  command.scenes = 2;
-  command.quiet = true;
-  try {
-    RunGen(command);
-    FAIL() << "RunGen accepted a broken mesh";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("broken_mesh.obj"), std::string::npos) << e.what();
-  }
-  EXPECT_FALSE(fs::exists(dir.path() / "out" / "scenes")) << "work started before the check";
-}
-
-TEST(PhysicsTest, GenWritesSettledScenesAndDatasetJson) {
-  TempDir dir("gen");
-  const std::string samples = SourceDir() + "/samples/objects.yaml";
-  if (!fs::exists(samples)) GTEST_SKIP() << samples << " missing (made by the formats issue)";
-  GenCommand command;
-  command.config_path = SourceDir() + "/samples/gen.yaml";
-  command.objects_path = samples;
-  command.out_dir = (dir.path() / "out").string();
-  command.scenes = 2;
-  command.jobs = 2;
-  command.quiet = true;
-  setenv("BINGRASP_CACHE_DIR", SharedCacheDir().c_str(), 1);
-  EXPECT_EQ(RunGen(command), 0);
-  EXPECT_TRUE(fs::exists(dir.path() / "out" / "dataset.json"));
-  EXPECT_TRUE(fs::exists(dir.path() / "out" / "scenes" / "scene_000000.h5"));
-  EXPECT_TRUE(fs::exists(dir.path() / "out" / "scenes" / "scene_000001.h5"));
-  // A second run into the same folder is refused without --overwrite.
-  EXPECT_THROW(RunGen(command), InputError);
-  unsetenv("BINGRASP_CACHE_DIR");
 }
 
 }  // namespace

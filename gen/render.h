@@ -16,8 +16,8 @@
 #include "formats/mesh.h"
 #include "formats/scene.h"
 #include "gen/camera_sampler.h"
-#include "gen/scene_geometry.h"
 #include "gen/sensor.h"
+#include "geometry/scene_geometry.h"
 
 namespace bingrasp {
 

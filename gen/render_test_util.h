@@ -7,7 +7,7 @@
 
 #include "formats/assets.h"
 #include "gen/render.h"
-#include "gen/scene_geometry.h"
+#include "geometry/scene_geometry.h"
 
 namespace bingrasp {
 namespace testing_util {

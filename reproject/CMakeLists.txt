@@ -5,6 +5,7 @@ set(REPROJECT_PCL_LIBS pcl_common pcl_registration pcl_search pcl_kdtree pcl_fea
 bingrasp_module(reproject
   PUBLIC_LIBS bingrasp_formats
   PRIVATE_LIBS ${REPROJECT_PCL_LIBS} nlohmann_json::nlohmann_json opencv_core opencv_imgproc
-               opencv_imgcodecs)
+               opencv_imgcodecs
+  TEST_LIBS bingrasp_testing)
 target_include_directories(bingrasp_reproject PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(bingrasp_reproject PRIVATE ${PCL_DEFINITIONS})

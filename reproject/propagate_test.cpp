@@ -10,7 +10,7 @@
 #include "formats/labels.h"
 #include "formats/random.h"
 #include "reproject/icp.h"
-#include "reproject/synthetic_scene.h"
+#include "testing/synthetic_scene.h"
 
 namespace bingrasp {
 namespace {

@@ -17,7 +17,7 @@
 #include "reproject/capture.h"
 #include "reproject/icp.h"
 #include "reproject/propagate.h"
-#include "reproject/synthetic_scene.h"
+#include "testing/synthetic_scene.h"
 
 namespace {
 

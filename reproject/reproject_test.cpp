@@ -13,7 +13,7 @@
 #include "formats/labels.h"
 #include "formats/scene_io.h"
 #include "reproject/capture.h"
-#include "reproject/synthetic_scene.h"
+#include "testing/synthetic_scene.h"
 
 namespace bingrasp {
 namespace {

@@ -4,7 +4,7 @@
 // string, and every API call is followed by Check(), which reads (and clears) the
 // thread's error code and throws WorkError with the message. Throwing from inside the
 // callback would unwind through Embree's C frames, so the callback only records.
-#include "gen/raycast.h"
+#include "geometry/raycast.h"
 
 #include <embree3/rtcore.h>
 

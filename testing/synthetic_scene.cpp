@@ -1,4 +1,4 @@
-#include "reproject/synthetic_scene.h"
+#include "testing/synthetic_scene.h"
 
 #include <Eigen/Geometry>
 #include <cmath>

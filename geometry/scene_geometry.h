@@ -8,7 +8,7 @@
 
 #include "formats/assets.h"
 #include "formats/scene.h"
-#include "gen/raycast.h"
+#include "geometry/raycast.h"
 
 namespace bingrasp {
 

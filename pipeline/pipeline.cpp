@@ -1,5 +1,5 @@
 // bingrasp-gen's pipeline (see pipeline.h).
-#include "gen/pipeline.h"
+#include "pipeline/pipeline.h"
 
 #include <algorithm>
 #include <atomic>
@@ -12,6 +12,7 @@
 #include <thread>
 #include <vector>
 
+#include "annotate/label_preview.h"
 #include "formats/cli.h"
 #include "formats/dataset.h"
 #include "formats/error.h"
@@ -124,7 +125,7 @@ void StageTimes::Add(const StageTimes& o) {
 }
 
 void WriteScenePreviews(const SceneRecord& scene, const std::string& prefix,
-                        const SceneLabeler* labeler) {
+                        const GripperModel* gripper) {
   for (size_t k = 0; k < scene.views.size(); ++k) {
     const ViewRecord& view = scene.views[k];
     char name[32];
@@ -133,7 +134,7 @@ void WriteScenePreviews(const SceneRecord& scene, const std::string& prefix,
     WritePngDepthPreview(prefix + name + "depth.png", view.depth, kPreviewNearM, kPreviewFarM);
     WritePngInstance(prefix + name + "instance.png", view.instance);
   }
-  if (labeler) labeler->WritePreviews(scene, prefix);
+  if (gripper) WriteSceneLabelPreviews(scene, *gripper, prefix);
 }
 
 SceneRecord ProcessScene(const GenContext& context, int64_t scene_index, StageTimes* times) {
@@ -174,9 +175,10 @@ SceneRecord ProcessScene(const GenContext& context, int64_t scene_index, StageTi
     }
     local.render_s = 1e-3 * (render_ms.raycast_ms + render_ms.shading_ms + render_ms.post_ms);
     local.noise_s = 1e-3 * render_ms.sensor_ms;
-    if (context.labeler) {
+    if (context.labels) {
       t0 = NowS();
-      context.labeler->Label(*geometry, context.threads_per_scene, &scene);
+      AnnotateScene(*geometry, context.labels->gripper, context.labels->options,
+                    context.threads_per_scene, &scene);
       local.labels_s = NowS() - t0;
     }
   }
@@ -229,19 +231,24 @@ int RunGen(const GenCommand& command) {
       CollisionLibrary::Build(context.assets, context.config.physics, jobs, &warnings);
   times.collision_s = NowS() - t0;
   for (const auto& w : warnings) std::fprintf(stderr, "bingrasp-gen: warning: %s\n", w.c_str());
-  if (command.make_labeler && context.config.camera.views > 0) {
+  if (command.labels && context.config.camera.views > 0) {
     const std::string gripper_path =
         command.gripper_path.empty() ? DefaultSamplePath("gripper.yaml") : command.gripper_path;
-    context.labeler = command.make_labeler(
-        context.config.annotate ? &*context.config.annotate : nullptr, gripper_path);
+    GenContext::Labels labels;
+    if (context.config.annotate) {
+      labels.options = AnnotateOptions::FromConfig(*context.config.annotate);
+    }
+    labels.options.Check();
+    labels.gripper = LoadGripper(gripper_path);
+    context.labels = std::move(labels);
   } else if (context.config.annotate) {
     context.config.annotate->Fail("annotate", "labels are off (no views), remove this section");
   }
-  if (context.labeler) {
-    // The resolved config: everything above plus the labeler's section.
+  if (context.labels) {
+    // The resolved config: everything above plus the `annotate:` section.
     ConfigWriter annotate_writer;
     annotate_writer.BeginMap("annotate");
-    context.labeler->WriteConfig(&annotate_writer);
+    context.labels->options.Write(&annotate_writer);
     annotate_writer.EndMap();
     context.config_yaml += annotate_writer.Text();  // the scene files carry all of it
   }
@@ -292,7 +299,7 @@ int RunGen(const GenCommand& command) {
         if (command.preview) {
           w0 = NowS();
           WriteScenePreviews(scene, (scene_path.parent_path() / scene_path.stem()).string(),
-                             context.labeler.get());
+                             context.labels ? &context.labels->gripper : nullptr);
           local.preview_s = NowS() - w0;
         }
         std::lock_guard<std::mutex> lock(mutex);
@@ -332,7 +339,11 @@ int RunGen(const GenCommand& command) {
   dm.objects_manifest = context.manifest_abspath;
   dm.num_scenes = num_scenes;
   dm.num_views = total_views;
-  if (context.labeler) dm.gripper_yaml = context.labeler->GripperYaml();
+  if (context.labels) {
+    ConfigWriter gripper_writer;
+    context.labels->gripper.Write(&gripper_writer);
+    dm.gripper_yaml = gripper_writer.Text();
+  }
   for (int64_t k = 0; k < num_scenes; ++k)
     dm.scene_files.push_back(SceneFileName(dataset.first_scene + k));
   std::sort(dm.scene_files.begin(), dm.scene_files.end());

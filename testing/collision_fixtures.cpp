@@ -1,5 +1,5 @@
 // Procedural object libraries for gen's tests and benchmarks (see collision_fixtures.h).
-#include "gen/collision_fixtures.h"
+#include "testing/collision_fixtures.h"
 
 #include <cmath>
 #include <cstdio>

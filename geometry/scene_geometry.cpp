@@ -1,4 +1,4 @@
-#include "gen/scene_geometry.h"
+#include "geometry/scene_geometry.h"
 
 #include <Eigen/Geometry>
 #include <string>

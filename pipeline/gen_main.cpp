@@ -1,10 +1,9 @@
-// bingrasp-gen: makes a dataset of settled bin scenes (see gen/pipeline.h).
+// bingrasp-gen: makes a dataset of settled bin scenes (see pipeline/pipeline.h).
 #include <CLI/CLI.hpp>
 
-#include "annotate/scene_labeler.h"
 #include "formats/cli.h"
 #include "formats/error.h"
-#include "gen/pipeline.h"
+#include "pipeline/pipeline.h"
 
 int main(int argc, char** argv) {
   return bingrasp::RunTool("bingrasp-gen", [&]() {
@@ -54,7 +53,6 @@ int main(int argc, char** argv) {
     if (*scenes_opt) command.scenes = scenes;
     if (*seed_opt) command.seed = seed;
     if (*jobs_opt) command.jobs = jobs;
-    command.make_labeler = bingrasp::MakeSceneLabeler;
     return bingrasp::RunGen(command);
   });
 }

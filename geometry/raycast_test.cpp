@@ -1,4 +1,4 @@
-#include "gen/raycast.h"
+#include "geometry/raycast.h"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "formats/error.h"
-#include "gen/scene_geometry.h"
+#include "geometry/scene_geometry.h"
 
 namespace bingrasp {
 namespace {

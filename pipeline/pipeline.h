@@ -1,20 +1,22 @@
 // bingrasp-gen's pipeline: config + manifest -> assets -> collision models and raycast
 // meshes -> scenes (one per worker thread: physics, views, labels) ->
-// scenes/scene_XXXXXX.h5 and dataset.json.
+// scenes/scene_XXXXXX.h5 and dataset.json. The composition layer: it uses gen (physics,
+// rendering) and annotate (labels), neither of which knows about the other.
 #pragma once
 
 #include <cstdint>
-#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
 
+#include "annotate/annotate.h"
+#include "annotate/gripper.h"
 #include "formats/assets.h"
 #include "formats/config.h"
 #include "formats/scene.h"
 #include "gen/physics.h"
 #include "gen/render.h"
-#include "gen/scene_geometry.h"
+#include "geometry/scene_geometry.h"
 
 namespace bingrasp {
 
@@ -40,7 +42,7 @@ struct GenConfig {
   CameraOptions camera;
   RenderOptions render;
   SensorOptions sensor;
-  std::optional<ConfigMap> annotate;  // read by the labeler (annotate depends on gen)
+  std::optional<ConfigMap> annotate;  // the `annotate:` section, read with the gripper
 
   // Reads the sections of a config file (absent sections keep their defaults; unknown
   // sections or keys are errors; camera/render/sensor/annotate are left to their stages).
@@ -48,22 +50,6 @@ struct GenConfig {
   void Check() const;
   std::string ResolvedYaml() const;  // the full resolved config, written into every output
 };
-
-// Labels rendered scenes in place. The gen library cannot depend on annotate (annotate
-// depends on gen), so bingrasp-gen's main() injects one through GenCommand.
-class SceneLabeler {
- public:
-  virtual ~SceneLabeler() = default;
-  virtual void Label(const SceneGeometry& geometry, int threads, SceneRecord* scene) const = 0;
-  virtual void WriteConfig(ConfigWriter* writer) const = 0;  // contents of `annotate:`
-  virtual std::string GripperYaml() const = 0;               // the resolved gripper
-  // Label previews of every view, named <prefix>_viewNN_<what>.png.
-  virtual void WritePreviews(const SceneRecord& scene, const std::string& prefix) const = 0;
-};
-// Makes the labeler from the config's `annotate:` section (null if absent) and the gripper
-// file; throws InputError for bad input, before any scene is made.
-using LabelerFactory = std::function<std::unique_ptr<SceneLabeler>(
-    const ConfigMap* annotate_section, const std::string& gripper_path)>;
 
 // What the command line asks for (gen_main.cpp parses it; tests fill it directly).
 struct GenCommand {
@@ -78,7 +64,7 @@ struct GenCommand {
   bool preview = false;           // preview PNGs beside each scene file
   bool profile = false;           // per-stage times on stderr at the end
   bool quiet = false;             // no summary line
-  LabelerFactory make_labeler;    // null: views without labels
+  bool labels = true;             // false: views without labels (tests of physics alone)
 };
 
 // Per-stage wall time summed over scenes, in seconds.
@@ -103,9 +89,14 @@ struct GenContext {
   AssetLibrary assets;
   CollisionLibrary collision;
   std::unique_ptr<RaycastDevice> device;
-  RaycastAssets raycast_meshes;           // one per asset, shared read-only by all workers
-  std::unique_ptr<SceneLabeler> labeler;  // null: no labels
-  int threads_per_scene = 1;              // render/label threads inside one scene
+  RaycastAssets raycast_meshes;  // one per asset, shared read-only by all workers
+  // The analytic labels of every view, absent when labels are off or there are no views.
+  struct Labels {
+    AnnotateOptions options;
+    GripperModel gripper;
+  };
+  std::optional<Labels> labels;
+  int threads_per_scene = 1;  // render/label threads inside one scene
 };
 
 // Makes scene `scene_index` (all stages but writing). Thread-safe; `times` may be null.
@@ -113,9 +104,9 @@ SceneRecord ProcessScene(const GenContext& context, int64_t scene_index,
                          StageTimes* times = nullptr);
 
 // Preview PNGs of a scene beside its file: <prefix>_viewNN_{rgb,depth,instance}.png, plus
-// the labeler's previews.
+// the label previews when `gripper` is given.
 void WriteScenePreviews(const SceneRecord& scene, const std::string& prefix,
-                        const SceneLabeler* labeler);
+                        const GripperModel* gripper);
 
 // Runs bingrasp-gen. Returns an exit code; throws InputError/WorkError (RunTool maps them).
 int RunGen(const GenCommand& command);

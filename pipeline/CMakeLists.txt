@@ -1,0 +1,4 @@
+# The composition of a scene (physics -> views -> labels -> write): above gen and annotate.
+bingrasp_module(pipeline
+  PUBLIC_LIBS bingrasp_gen bingrasp_annotate
+  PRIVATE_LIBS nlohmann_json::nlohmann_json)
