@@ -11,6 +11,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "annotate/stride_fill.h"
 #include "annotate/suction.h"  // SurfaceNormalAt
 #include "formats/error.h"
 #include "formats/labels.h"
@@ -750,26 +751,16 @@ void FingerLabeler::Run(int threads, int stride_option, ViewRecord* view, Finger
       }
     }
   }
-  // Pixels between the labelled ones copy their block's label when they show the same
-  // object; other object pixels are failures.
-  for (int v = 0; v < hgt; ++v) {
-    for (int u = 0; u < w; ++u) {
-      const uint32_t id = surface_.at(u, v).id;
-      if (!IsObject(id)) continue;
-      const int su = u - u % stride, sv = v - v % stride;
-      if (su == u && sv == v) continue;
-      if (surface_.at(su, sv).id == id) {
+  FillStrideBlocks(
+      surface_, stride, [&](uint32_t id) { return IsObject(id); }, &label,
+      [&](int u, int v, int su, int sv) {
         label.at(u, v) = label.at(su, sv);
         angles.at(u, v) = angles.at(su, sv);
         push.at(u, v) = push.at(su, sv);
         width.at(u, v) = width.at(su, sv);
         depth.at(u, v) = depth.at(su, sv);
         angle.at(u, v) = angle.at(su, sv);
-      } else {
-        label.at(u, v) = kLabelFailure;
-      }
-    }
-  }
+      });
   view->labels_u8["finger"] = std::move(label);
   view->labels_u16["finger_angles"] = std::move(angles);
   view->labels_u8["finger_push"] = std::move(push);

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "annotate/stride_fill.h"
+
 namespace bingrasp {
 namespace {
 
@@ -387,24 +389,12 @@ void LabelSuction(const SceneGeometry& geometry, const GripperModel& gripper,
   if (step == 1) {
     // Every pixel evaluated.
   } else if (stride > 1) {
-    // Pixels between samples copy their block's sample when they see the same surface
-    // (same hit id); other object pixels become ignore, non-object pixels background.
-    for (int v = 0; v < h; ++v) {
-      for (int u = 0; u < w; ++u) {
-        const int su = u - u % stride, sv = v - v % stride;
-        if (su == u && sv == v) continue;
-        const uint32_t id = surface.at(u, v).id;
-        if (!is_object(id)) continue;
-        if (id == surface.at(su, sv).id) {
-          label.at(u, v) = label.at(su, sv);
-          mode.at(u, v) = mode.at(su, sv);
-          seal.at(u, v) = seal.at(su, sv);
-          wrench.at(u, v) = wrench.at(su, sv);
-        } else {
-          label.at(u, v) = kLabelIgnore;
-        }
-      }
-    }
+    FillStrideBlocks(surface, stride, is_object, &label, [&](int u, int v, int su, int sv) {
+      label.at(u, v) = label.at(su, sv);
+      mode.at(u, v) = mode.at(su, sv);
+      seal.at(u, v) = seal.at(su, sv);
+      wrench.at(u, v) = wrench.at(su, sv);
+    });
   } else {
     // Refinement: a pixel inside a lattice cell whose four corners see the same object with
     // the same label and mode takes that label and bilinear scores; any other pixel is
