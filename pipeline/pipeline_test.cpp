@@ -3,12 +3,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
+#include "formats/dataset.h"
 #include "formats/error.h"
+#include "formats/scene_io.h"
 #include "formats/test_util.h"
 
 namespace bingrasp {
@@ -63,9 +66,33 @@ TEST(PipelineTest, GenWritesSettledScenesAndDatasetJson) {
   command.labels = false;
   setenv("BINGRASP_CACHE_DIR", (dir.path() / "cache").c_str(), 1);
   EXPECT_EQ(RunGen(command), 0);
-  EXPECT_TRUE(fs::exists(dir.path() / "out" / "dataset.json"));
-  EXPECT_TRUE(fs::exists(dir.path() / "out" / "scenes" / "scene_000000.h5"));
-  EXPECT_TRUE(fs::exists(dir.path() / "out" / "scenes" / "scene_000001.h5"));
+  const DatasetManifest dataset = ReadDatasetManifest((dir.path() / "out").string());
+  EXPECT_EQ(dataset.num_scenes, 2);
+  ASSERT_EQ(dataset.scene_files.size(), 2u);
+  for (int k = 0; k < 2; ++k) {
+    const std::string path = (dir.path() / "out" / dataset.scene_files[k]).string();
+    const SceneRecord scene = ReadScene(path);
+    EXPECT_EQ(scene.scene_index, k) << path;
+    EXPECT_EQ(scene.seed, dataset.seed) << path;
+    ASSERT_FALSE(scene.objects.empty()) << path;
+    EXPECT_EQ(scene.physics.spawned_objects,
+              static_cast<int>(scene.objects.size()) + scene.physics.removed_objects)
+        << path;
+    ASSERT_FALSE(scene.views.empty()) << path;
+    // The settled objects lie in the bin under the camera: view 0 sees some of them, and
+    // only ids of objects that stayed.
+    const Raster<uint16_t>& instance = scene.views[0].instance;
+    ASSERT_FALSE(instance.data.empty()) << path;
+    size_t object_px = 0;
+    uint16_t max_id = 0;
+    for (uint16_t id : instance.data) {
+      max_id = std::max(max_id, id);
+      object_px += id > 0;
+    }
+    EXPECT_GT(object_px, 0u) << path;
+    EXPECT_LE(max_id, scene.objects.size()) << path;
+    EXPECT_EQ(scene.views[0].labels_u8.count("suction"), 0u) << "labels were off";
+  }
   // A second run into the same folder is refused without --overwrite.
   EXPECT_THROW(RunGen(command), InputError);
   unsetenv("BINGRASP_CACHE_DIR");

@@ -31,8 +31,19 @@ expect_in() {
   if grep -qF -- "$1" <<<"$out"; then pass "$2"; else fail "$2: output lacks '$1'" "$out"; fi
 }
 
+# python_h5py NAME: true if /usr/bin/python3 has h5py and numpy. Otherwise the check NAME
+# fails (scripts/setup-deps installs them), unless BINGRASP_ALLOW_NO_H5PY=1 says to skip it:
+# a check that cannot run must never disappear without a trace.
 python_h5py() {
-  [ -x /usr/bin/python3 ] && /usr/bin/python3 -c 'import h5py, numpy' 2>/dev/null
+  if [ -x /usr/bin/python3 ] && /usr/bin/python3 -c 'import h5py, numpy' 2>/dev/null; then
+    return 0
+  fi
+  if [ "${BINGRASP_ALLOW_NO_H5PY:-0}" = 1 ]; then
+    echo "skip $1: /usr/bin/python3 with h5py and numpy not installed"
+  else
+    fail "$1: /usr/bin/python3 lacks h5py/numpy (scripts/setup-deps; BINGRASP_ALLOW_NO_H5PY=1 skips)"
+  fi
+  return 1
 }
 
 # ---------------------------------------------------------------- bingrasp-inspect (formats)
@@ -51,7 +62,7 @@ test_inspect() {
   expect_in "config (resolved" "inspect prints the config"
 
   expect_exit 0 "inspect --json" "$inspect" "$scene" --json
-  if python_h5py; then
+  if python_h5py "inspect --json"; then
     if /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); assert len(d["scenes"][0]["objects"]) == 5' <<<"$out"; then
       pass "inspect --json is valid JSON"
     else
@@ -103,7 +114,7 @@ test_inspect() {
   fi
 
   # Other programs read the scene file as an ordinary HDF5 file (float16, shuffle + deflate).
-  if python_h5py; then
+  if python_h5py "h5py reads the scene file"; then
     if out=$(/usr/bin/python3 - "$scene" 2>&1 <<'PY'
 import sys, h5py, numpy as np
 f = h5py.File(sys.argv[1], "r")
@@ -125,8 +136,6 @@ PY
     else
       fail "h5py reads the scene file" "$out"
     fi
-  else
-    echo "skip h5py check: /usr/bin/python3 with h5py and numpy not installed"
   fi
 }
 
@@ -202,7 +211,7 @@ test_gen_annotate() {
   expect_exit 0 "inspect the generated dataset" "$inspect" "$ds"
   expect_in "labels/suction" "the dataset has suction labels"
   expect_in "labels/finger" "the dataset has finger labels"
-  if python_h5py; then
+  if python_h5py "h5py check of the generated scene"; then
     if /usr/bin/python3 - "$scene" <<'PY'
 import sys, h5py, numpy as np
 f = h5py.File(sys.argv[1], "r")
@@ -219,9 +228,40 @@ PY
     then pass "h5py reads views and labels consistent with the instance map"; else fail "h5py check of the generated scene"; fi
   fi
 
+  # Re-labelling with the gripper that made the labels reproduces them; with a 15 mm cup
+  # (instead of 30 mm) the suction labels move, on the same object pixels.
+  cp -r "$ds" "$tmp/gen/same"
+  expect_exit 0 "annotate re-labels with the default gripper" "$ann" "$tmp/gen/same"
+  local same_summary=$out
+  cp -r "$ds" "$tmp/gen/cup15"
   expect_exit 0 "annotate re-labels with a 15 mm cup" \
-    "$ann" "$ds" --gripper "$repo/samples/gripper-15mm-cup.yaml"
+    "$ann" "$tmp/gen/cup15" --gripper "$repo/samples/gripper-15mm-cup.yaml"
   expect_in "success" "annotate reports the success fraction"
+  if [ "$(grep '^suction:' <<<"$same_summary")" != "$(grep '^suction:' <<<"$out")" ]; then
+    pass "the 15 mm cup changes the suction tally"
+  else
+    fail "the 15 mm cup left the suction tally unchanged" "$out"
+  fi
+  if python_h5py "15 mm re-label compared pixel by pixel"; then
+    if out=$(/usr/bin/python3 - "$scene" "$tmp/gen/same/scenes/scene_000000.h5" \
+      "$tmp/gen/cup15/scenes/scene_000000.h5" 2>&1 <<'PY'
+import sys, h5py, numpy as np
+gen, same, cup15 = (h5py.File(p, "r") for p in sys.argv[1:4])
+changed = 0
+for name in gen["views"]:
+    a, b, c = (f["views/" + name + "/labels/suction"][()] for f in (gen, same, cup15))
+    assert (a == b).all(), name + ": re-labelling with the same gripper changed labels/suction"
+    assert ((a > 0) == (c > 0)).all(), name + ": the 15 mm cup changed which pixels are objects"
+    changed += int((a != c).sum())
+assert changed > 0, "the 15 mm cup changed no suction label"
+print(changed, "pixels changed")
+PY
+    ); then
+      pass "15 mm cup: same object pixels, suction labels changed ($out)"
+    else
+      fail "15 mm re-label compared pixel by pixel" "$out"
+    fi
+  fi
 
   sed 's/views: 2/viewz: 2/' "$cfg" >"$tmp/gen/typo.yaml"
   expect_exit 2 "gen with a typo in the config" "$gen" --config "$tmp/gen/typo.yaml" --out "$tmp/gen/t"
