@@ -14,78 +14,66 @@
 #include "formats/config.h"
 #include "formats/error.h"
 #include "formats/labels.h"
+#include "formats/mesh.h"
+#include "formats/options.h"
 
 namespace bingrasp {
 
-AnnotateOptions AnnotateOptions::FromConfig(const ConfigMap& section) {
-  AnnotateOptions o;
-  section.Read("stride", &o.stride);
-  section.Read("refine_step", &o.refine_step);
-  if (section.Has("approach")) {
-    const std::string a = section.GetString("approach");
-    if (a == "camera_axis") {
-      o.approach = ApproachReference::kCameraAxis;
-    } else if (a == "world_down") {
-      o.approach = ApproachReference::kWorldDown;
-    } else {
-      section.Fail("approach", "expected 'camera_axis' or 'world_down', got '" + a + "'");
-    }
-  }
-  section.Read("region_edge_distance_m", &o.region_edge_distance_m);
-  section.Read("region_corner_distance_m", &o.region_corner_distance_m);
-  section.Read("suction", &o.suction);
-  section.Read("finger", &o.finger);
+void FingerLabelOptions::Declare(OptionTable* t) {
+  t->Add("cell_m", &cell_m, "height-map cell along the grasp plane").Range(1e-5, 0.02);
+  t->Add("level_quantum_m", &level_quantum_m,
+         "tip levels are rounded to this (exact-check cache key)")
+      .Above(0.0, 0.005);
+  t->Add("world_down_angle_step_deg", &world_down_angle_step_deg,
+         "rotated-grid spacing for the world-down approach")
+      .Range(0.25, 15.0);
+  t->Add("max_grid_cells", &max_grid_cells, "height-map cells per side; coarser beyond it")
+      .Range(64, 16384);
+}
+
+FingerLabelOptions FingerLabelOptions::FromConfig(const ConfigMap& c) {
+  return ReadOptions<FingerLabelOptions>(c);
+}
+void FingerLabelOptions::Write(ConfigWriter* w) const { WriteOptions(*this, w); }
+void FingerLabelOptions::Check() const { CheckOptions(*this, "annotate.finger_label"); }
+
+void AnnotateOptions::Declare(OptionTable* t) {
+  t->Add("stride", &stride, "label every stride-th pixel (1 = all); others copy their block's")
+      .Range(1, 64);
+  t->Add("refine_step", &refine_step,
+         "with stride 1: evaluate every refine_step-th pixel, then exactly where cell corners "
+         "disagree (1 = every pixel exactly)")
+      .Range(1, 16);
+  t->AddEnum("approach", &approach,
+             {{"camera_axis", ApproachReference::kCameraAxis},
+              {"world_down", ApproachReference::kWorldDown}},
+             "reference axis for reachable suction and the top-down finger approach");
+  t->Add("region_edge_distance_m", &region_edge_distance_m,
+         "labels/region: edge if this close to a wall")
+      .Range(0.0, 1.0);
+  t->Add("region_corner_distance_m", &region_corner_distance_m,
+         "labels/region: corner if this close to two walls")
+      .Range(0.0, 1.0);
+  t->Add("suction", &suction, "write suction labels");
+  t->Add("finger", &finger, "write finger labels");
   // Files made before the exact sweep (annotate/sweep.h) carry the old sweep-ray spacing:
   // accepted so they can be re-labelled, and unused.
-  double unused_spacing_m = 0.0;
-  section.Read("collision_spacing_m", &unused_spacing_m);
-  section.Read("smooth_normals", &o.smooth_normals);
-  section.Read("smooth_normal_max_deg", &o.smooth_normal_max_deg);
-  if (section.Has("invalid_depth")) {
-    const std::string p = section.GetString("invalid_depth");
-    if (p == "keep") {
-      o.invalid_depth = InvalidDepth::kKeep;
-    } else if (p == "ignore") {
-      o.invalid_depth = InvalidDepth::kIgnore;
-    } else {
-      section.Fail("invalid_depth", "expected 'keep' or 'ignore', got '" + p + "'");
-    }
-  }
-  section.Finish();
-  section.CheckRange("stride", o.stride, 1, 64);
-  section.CheckRange("refine_step", o.refine_step, 1, 16);
-  section.CheckRange("region_edge_distance_m", o.region_edge_distance_m, 0.0, 1.0);
-  section.CheckRange("region_corner_distance_m", o.region_corner_distance_m, 0.0, 1.0);
-  section.CheckRange("smooth_normal_max_deg", o.smooth_normal_max_deg, 0.0, 90.0);
-  o.Check();
-  return o;
+  t->Obsolete("collision_spacing_m", "sweep-ray spacing before the exact sweep (ignored)");
+  t->Add("smooth_normals", &smooth_normals,
+         "interpolate vertex normals where they agree with the face within "
+         "smooth_normal_max_deg");
+  t->Add("smooth_normal_max_deg", &smooth_normal_max_deg, "see smooth_normals").Range(0.0, 90.0);
+  t->AddEnum("invalid_depth", &invalid_depth,
+             {{"keep", InvalidDepth::kKeep}, {"ignore", InvalidDepth::kIgnore}},
+             "object pixels without sensor depth: keep their labels, or ignore them (255)");
+  finger_label.Declare(&t->Section("finger_label", "finger labeller discretisation"));
 }
 
-void AnnotateOptions::Write(ConfigWriter* out) const {
-  out->Set("stride", stride);
-  out->Set("refine_step", refine_step);
-  out->Set("approach", approach == ApproachReference::kCameraAxis ? "camera_axis" : "world_down");
-  out->Set("region_edge_distance_m", region_edge_distance_m);
-  out->Set("region_corner_distance_m", region_corner_distance_m);
-  out->Set("suction", suction);
-  out->Set("finger", finger);
-  out->Set("smooth_normals", smooth_normals);
-  out->Set("smooth_normal_max_deg", smooth_normal_max_deg);
-  out->Set("invalid_depth", invalid_depth == InvalidDepth::kKeep ? "keep" : "ignore");
+AnnotateOptions AnnotateOptions::FromConfig(const ConfigMap& c) {
+  return ReadOptions<AnnotateOptions>(c);
 }
-
-void AnnotateOptions::Check() const {
-  auto fail = [](const std::string& key, const std::string& what) {
-    throw InputError("annotate option '" + key + "': " + what);
-  };
-  if (stride < 1 || stride > 64) fail("stride", "expected an integer in [1, 64]");
-  if (refine_step < 1 || refine_step > 16) fail("refine_step", "expected an integer in [1, 16]");
-  if (!(region_edge_distance_m >= 0.0)) fail("region_edge_distance_m", "expected >= 0");
-  if (!(region_corner_distance_m >= 0.0)) fail("region_corner_distance_m", "expected >= 0");
-  if (!(smooth_normal_max_deg >= 0.0 && smooth_normal_max_deg <= 90.0)) {
-    fail("smooth_normal_max_deg", "expected an angle in [0, 90] deg");
-  }
-}
+void AnnotateOptions::Write(ConfigWriter* w) const { WriteOptions(*this, w); }
+void AnnotateOptions::Check() const { CheckOptions(*this, "annotate"); }
 
 void ParallelRows(int rows, int threads, const std::function<void(int, int)>& body) {
   if (rows <= 0) return;
@@ -208,6 +196,7 @@ void AnnotateView(const SceneGeometry& geometry, const GripperModel& gripper,
   if (options.finger) LabelFinger(geometry, gripper, options, surface, threads, view);
   LabelRegion(geometry, options, surface, view);
   if (options.invalid_depth == AnnotateOptions::InvalidDepth::kIgnore) IgnoreInvalidDepth(view);
+  view->labels_attrs = LabelProvenance(gripper, options);
 }
 
 void AnnotateScene(const SceneGeometry& geometry, const GripperModel& gripper,
@@ -217,6 +206,16 @@ void AnnotateScene(const SceneGeometry& geometry, const GripperModel& gripper,
   for (ViewRecord& view : scene->views) {
     AnnotateView(geometry, gripper, options, threads, &view, index.get());
   }
+}
+
+std::map<std::string, std::string> LabelProvenance(const GripperModel& gripper,
+                                                   const AnnotateOptions& options) {
+  ConfigWriter annotate, gripper_yaml;
+  options.Write(&annotate);
+  gripper.Write(&gripper_yaml);
+  return {{"annotate", annotate.Text()},
+          {"gripper", gripper_yaml.Text()},
+          {"gripper_sha256", Sha256Hex(gripper_yaml.Text())}};
 }
 
 }  // namespace bingrasp

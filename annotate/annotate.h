@@ -3,6 +3,8 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <map>
+#include <string>
 #include <vector>
 
 #include "annotate/gripper.h"
@@ -18,6 +20,22 @@ class SweepIndex;
 // The reference axis for "reachable" (suction) and the top-down finger approach.
 enum class ApproachReference { kCameraAxis, kWorldDown };
 
+class OptionTable;
+
+// Config section `annotate.finger_label`: the finger labeller's discretisation.
+struct FingerLabelOptions {
+  double cell_m = 0.001;                   // height-map cell along the grasp plane
+  double level_quantum_m = 0.001;          // tip levels are rounded to this (exact-check cache key)
+  double world_down_angle_step_deg = 3.0;  // rotated-grid spacing for world-down approach
+  int max_grid_cells = 2048;               // per side; a coarser cell is used beyond it
+
+  void Declare(OptionTable* table);  // the one declaration of every key (annotate.cpp)
+  static FingerLabelOptions FromConfig(const ConfigMap& section);
+  void Write(ConfigWriter* out) const;
+  void Check() const;  // throws InputError naming the field
+};
+
+// Config section `annotate:`.
 struct AnnotateOptions {
   int stride = 1;  // label every stride-th pixel (1 = all); others copy their block's label
   // Speed-up with stride 1: evaluate every refine_step-th pixel (default 2) first, then exactly
@@ -42,7 +60,9 @@ struct AnnotateOptions {
   // Recorded with the other options in the scene's config.
   enum class InvalidDepth { kKeep, kIgnore };
   InvalidDepth invalid_depth = InvalidDepth::kKeep;
+  FingerLabelOptions finger_label;
 
+  void Declare(OptionTable* table);  // the one declaration of every key (annotate.cpp)
   static AnnotateOptions FromConfig(const ConfigMap& section);  // section "annotate"
   void Write(ConfigWriter* out) const;
   void Check() const;
@@ -78,6 +98,11 @@ void IgnoreInvalidDepth(ViewRecord* view);
 // AnnotateView for every view of `scene` (geometry built once from it, reused per view).
 void AnnotateScene(const SceneGeometry& geometry, const GripperModel& gripper,
                    const AnnotateOptions& options, int threads, SceneRecord* scene);
+
+// The labels/ attributes of a view labelled with `gripper` and `options` (kLabelAttrNames):
+// both as resolved YAML, and the gripper text's sha256.
+std::map<std::string, std::string> LabelProvenance(const GripperModel& gripper,
+                                                   const AnnotateOptions& options);
 
 // Runs body(row_begin, row_end) over [0, rows) in interleaved chunks on `threads` threads
 // (<= 0: all cores). Results must not depend on which thread ran a row.

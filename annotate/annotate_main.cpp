@@ -6,6 +6,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <sstream>
 #include <string>
 
 #include "annotate/annotate.h"
@@ -17,6 +18,7 @@
 #include "formats/error.h"
 #include "formats/image_io.h"
 #include "formats/manifest.h"
+#include "formats/options.h"
 #include "formats/scene_io.h"
 #include "geometry/scene_geometry.h"
 
@@ -29,7 +31,7 @@ struct Options {
   std::string input;
   std::string gripper_path;
   int jobs = 0;
-  int stride = 0;  // 0: the scene config's (or the default)
+  std::vector<std::string> sets;  // --set annotate.KEY=V / gripper.KEY=V (--stride N included)
   bool preview = false;
 };
 
@@ -79,11 +81,31 @@ std::vector<int> MatchObjects(const SceneRecord& scene, const AssetLibrary& libr
   return index;
 }
 
-AnnotateOptions OptionsOfScene(const SceneRecord& scene, const std::string& scene_path) {
-  if (scene.config_yaml.empty()) return AnnotateOptions();
-  const ConfigMap root = ConfigMap::LoadString(scene.config_yaml, scene_path + ":/config");
+// The scene's annotate options with the command line's `annotate.*` overrides on top.
+AnnotateOptions OptionsOfScene(const SceneRecord& scene, const std::string& scene_path,
+                               const std::vector<std::string>& sets) {
+  ConfigMap root = ConfigMap::LoadString(scene.config_yaml, scene_path + ":/config");
+  for (const std::string& set : sets) root.Override(set);
   if (!root.Has("annotate")) return AnnotateOptions();
   return AnnotateOptions::FromConfig(root.GetMap("annotate"));
+}
+
+// The resolved config with its `annotate:` section replaced by `options` (the config
+// writer puts every section at column 0, each key indented below it).
+std::string WithAnnotateSection(const std::string& config_yaml, const AnnotateOptions& options) {
+  std::string out;
+  std::istringstream in(config_yaml);
+  bool skipping = false;
+  for (std::string line; std::getline(in, line);) {
+    const bool top = !line.empty() && line[0] != ' ' && line[0] != '#';
+    if (top) skipping = line.rfind("annotate:", 0) == 0;
+    if (!skipping) out += line + "\n";
+  }
+  ConfigWriter writer;
+  writer.BeginMap("annotate");
+  options.Write(&writer);
+  writer.EndMap();
+  return out + writer.Text();
 }
 
 std::string PreviewPath(const std::string& scene_path, size_t view) {
@@ -118,7 +140,14 @@ double Percent(long long a, long long b) { return b > 0 ? 100.0 * a / b : 0.0; }
 int Run(const Options& opt) {
   const std::string gripper_path =
       opt.gripper_path.empty() ? DefaultSamplePath("gripper.yaml") : opt.gripper_path;
-  const GripperModel gripper = LoadGripper(gripper_path);
+  CheckSetPrefixes(opt.sets, {"annotate", "gripper"},
+                   "bingrasp-annotate takes annotate.KEY=VALUE and gripper.KEY=VALUE");
+  ConfigMap gripper_root = ConfigMap::LoadFile(gripper_path);
+  for (const std::string& set : SetsUnder(opt.sets, "gripper", false)) {
+    gripper_root.Override(set.substr(std::string("gripper.").size()), "--set " + set);
+  }
+  const GripperModel gripper = GripperFromConfig(gripper_root);
+  const std::vector<std::string> annotate_sets = SetsUnder(opt.sets, "annotate", false);
   const int jobs = ResolveJobs(opt.jobs);
   const std::vector<std::string> scenes = ResolveScenePaths(opt.input);
   const bool is_dataset = fs::is_directory(opt.input);
@@ -139,11 +168,11 @@ int Run(const Options& opt) {
       loaded->meshes = std::make_unique<RaycastAssets>(BuildRaycastAssets(device, loaded->library));
     }
     const std::vector<int> asset_of_object = MatchObjects(scene, loaded->library, path);
-    AnnotateOptions options = OptionsOfScene(scene, path);
-    if (opt.stride > 0) options.stride = opt.stride;
+    const AnnotateOptions options = OptionsOfScene(scene, path, annotate_sets);
     const std::unique_ptr<SceneGeometry> geometry =
         BuildSceneGeometry(device, loaded->library, *loaded->meshes, scene, asset_of_object);
     AnnotateScene(*geometry, gripper, options, jobs, &scene);
+    scene.config_yaml = WithAnnotateSection(scene.config_yaml, options);
     RewriteSceneLabels(path, scene);
     for (size_t v = 0; v < scene.views.size(); ++v) {
       const ViewRecord& view = scene.views[v];
@@ -181,20 +210,29 @@ int main(int argc, char** argv) {
   bingrasp::Options opt;
   CLI::App app{
       "Re-label scene files (suction, finger, region) from their exact geometry with a "
-      "gripper file, without re-rendering."};
+      "gripper file, without re-rendering. The annotate options and the gripper used are "
+      "recorded with each view's labels.",
+      "bingrasp-annotate"};
+  bingrasp::ToolArgs common;
+  bingrasp::AddToolArgs(app, &common);
+  std::string stride;
   app.add_option("input", opt.input, "dataset folder or scene .h5 file")->required();
   app.add_option("--gripper", opt.gripper_path, "gripper YAML (default samples/gripper.yaml)");
-  app.add_option("--jobs", opt.jobs, "worker threads (0 = all cores)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--stride", opt.stride, "label every N-th pixel (default: the scene config's, 1)")
-      ->check(CLI::Range(0, 64));
+  app.add_option("--jobs", opt.jobs, "worker threads (0 = all cores)")->check(CLI::Range(0, 4096));
+  app.add_option(
+      "--stride", stride,
+      "label every N-th pixel (default: the scene config's, 1); = --set annotate.stride=N");
   app.add_flag("--preview", opt.preview,
                "write <scene>_viewNN_suction.png overlays (success green, failure red)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    // --help exits 0; a bad command line is bad input (exit 2), like every bingrasp tool.
-    return app.exit(e) == 0 ? bingrasp::kExitOk : bingrasp::kExitBadInput;
-  }
+  app.footer(
+      "Keys for --set annotate.KEY=VALUE (default  # meaning [limits]; the scene's own config "
+      "gives the starting values):\nannotate:\n" +
+      bingrasp::OptionsHelp<bingrasp::AnnotateOptions>(2) +
+      "Keys of the gripper file, also for --set gripper.KEY=VALUE:\n" +
+      bingrasp::OptionsHelp<bingrasp::GripperModel>(2));
+  int rc = 0;
+  if (!bingrasp::ParseArgs(app, argc, argv, &rc)) return rc;
+  opt.sets = common.sets;
+  if (!stride.empty()) opt.sets.push_back("annotate.stride=" + stride);
   return bingrasp::RunTool("bingrasp-annotate", [&] { return bingrasp::Run(opt); });
 }

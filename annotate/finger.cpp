@@ -806,23 +806,7 @@ void LabelFinger(const SceneGeometry& geometry, const GripperModel& gripper,
 void LabelFinger(const SceneGeometry& geometry, const GripperModel& gripper,
                  const AnnotateOptions& options, const SurfaceMap& surface, int threads,
                  ViewRecord* view) {
-  LabelFinger(geometry, gripper, options, FingerLabelOptions(), surface, threads, view);
-}
-
-void FingerLabelOptions::Check() const {
-  auto fail = [](const std::string& key, const std::string& what) {
-    throw InputError("finger_label: key '" + key + "': " + what);
-  };
-  if (!(cell_m >= 1e-5 && cell_m <= 0.02)) fail("cell_m", "expected a value in [1e-5, 0.02] m");
-  if (!(level_quantum_m > 0.0 && level_quantum_m <= 0.005)) {
-    fail("level_quantum_m", "expected a value in (0, 0.005] m");
-  }
-  if (!(world_down_angle_step_deg >= 0.25 && world_down_angle_step_deg <= 15.0)) {
-    fail("world_down_angle_step_deg", "expected a value in [0.25, 15] deg");
-  }
-  if (max_grid_cells < 64 || max_grid_cells > 16384) {
-    fail("max_grid_cells", "expected an integer in [64, 16384]");
-  }
+  LabelFinger(geometry, gripper, options, options.finger_label, surface, threads, view);
 }
 
 }  // namespace bingrasp

@@ -53,16 +53,7 @@ namespace bingrasp {
 class ConfigMap;
 class ConfigWriter;
 
-struct FingerLabelOptions {
-  double cell_m = 0.001;                   // height-map cell along the grasp plane
-  double level_quantum_m = 0.001;          // tip levels are rounded to this (exact-check cache key)
-  double world_down_angle_step_deg = 3.0;  // rotated-grid spacing for world-down approach
-  int max_grid_cells = 2048;               // per side; a coarser cell is used beyond it
-
-  static FingerLabelOptions FromConfig(const ConfigMap& section);  // section "finger_label"
-  void Write(ConfigWriter* out) const;
-  void Check() const;  // throws InputError naming the field
-};
+// FingerLabelOptions: annotate.h (config section annotate.finger_label).
 
 // Counters of one LabelFinger call (for benchmarks and --profile).
 struct FingerLabelStats {

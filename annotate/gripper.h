@@ -14,6 +14,7 @@ namespace bingrasp {
 
 class ConfigMap;
 class ConfigWriter;
+class OptionTable;
 
 struct SuctionCupModel {
   double cup_radius_m = 0.010;           // lip radius (SuctionNet: 1 cm ring)
@@ -27,6 +28,7 @@ struct SuctionCupModel {
   double cup_height_m = 0.015;           // bellows height (cylinder of cup_radius_m)
   double rod_radius_m = 0.006;           // reciprocating rod behind the cup
   double standoff_m = 0.10;              // approach starts this far from the contact
+  void Declare(OptionTable* table);      // the one declaration of every key (gripper.cpp)
 };
 
 struct FingerModel {
@@ -38,6 +40,7 @@ struct FingerModel {
   double friction = 0.5;         // finger pad Coulomb coefficient (friction cone atan mu)
   double grip_force_n = 40.0;    // squeezing force per finger
   std::vector<double> grasp_depths_m{0.005, 0.010, 0.020, 0.030};  // below the surface
+  void Declare(OptionTable* table);
 };
 
 struct HousingModel {
@@ -45,6 +48,7 @@ struct HousingModel {
   double size_y_m = 0.070;            // across it
   double height_m = 0.120;            // along the approach axis, above the fingers' base
   double flat_side_offset_m = 0.020;  // distance from the cup axis to the flat (+y) side
+  void Declare(OptionTable* table);
 };
 
 struct GripperModel {
@@ -53,8 +57,9 @@ struct GripperModel {
   FingerModel finger;
   HousingModel housing;
 
+  void Declare(OptionTable* table);
   // Throws InputError naming the key when a value is out of its physical range.
-  void Check(const ConfigMap* where = nullptr) const;
+  void Check() const;
   void Write(ConfigWriter* out) const;
 };
 

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "formats/error.h"
+#include "formats/scene.h"
 
 #ifndef BINGRASP_SOURCE_DIR
 #define BINGRASP_SOURCE_DIR "."
@@ -19,21 +20,62 @@
 
 namespace bingrasp {
 
+void AddToolArgs(CLI::App& app, ToolArgs* args) {
+  app.set_version_flag(
+      "--version", std::string("bingrasp ") + BingraspVersion() + " (git " + BingraspGitSha() + ")",
+      "print the version and exit");
+  app.add_option("--set", args->sets,
+                 "override one config key, KEY=VALUE (YAML value), e.g. --set annotate.stride=2; "
+                 "repeatable; unknown keys and bad values are refused")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false)  // one KEY=VALUE per --set: positionals stay positionals
+      ->take_all();
+}
+
 bool ParseArgs(CLI::App& app, int argc, char** argv, int* exit_code) {
   std::string tool = argc > 0 ? std::string(argv[0]) : std::string("bingrasp");
   const size_t slash = tool.find_last_of('/');
   if (slash != std::string::npos) tool = tool.substr(slash + 1);
-  app.failure_message([tool](const CLI::App*, const CLI::Error& e) {
-    return tool + ": error: " + e.what() +
-           "\nRun with --help for the options, their units and defaults.\n";
-  });
   try {
     app.parse(argc, argv);
     return true;
+  } catch (const CLI::CallForHelp& e) {
+    *exit_code = app.exit(e) == 0 ? kExitOk : kExitBadInput;
+  } catch (const CLI::CallForAllHelp& e) {
+    *exit_code = app.exit(e) == 0 ? kExitOk : kExitBadInput;
+  } catch (const CLI::CallForVersion& e) {
+    *exit_code = app.exit(e) == 0 ? kExitOk : kExitBadInput;
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);  // prints help, or the error and a hint to stderr
-    *exit_code = rc == 0 ? kExitOk : kExitBadInput;
-    return false;
+    std::string what = e.what();
+    for (char& c : what) {
+      if (c == '\n') c = ' ';
+    }
+    while (!what.empty() && what.back() == ' ') what.pop_back();
+    std::cerr << tool << ": error: " << what << " (see " << tool << " --help)" << std::endl;
+    *exit_code = kExitBadInput;
+  }
+  return false;
+}
+
+std::vector<std::string> SetsUnder(const std::vector<std::string>& sets, const std::string& prefix,
+                                   bool strip) {
+  std::vector<std::string> out;
+  for (const std::string& s : sets) {
+    if (prefix.empty()) {
+      out.push_back(s);
+    } else if (s.rfind(prefix + ".", 0) == 0) {
+      out.push_back(strip ? s.substr(prefix.size() + 1) : s);
+    }
+  }
+  return out;
+}
+
+void CheckSetPrefixes(const std::vector<std::string>& sets,
+                      const std::vector<std::string>& prefixes, const std::string& what) {
+  for (const std::string& s : sets) {
+    bool ok = false;
+    for (const std::string& p : prefixes) ok = ok || s.rfind(p + ".", 0) == 0;
+    if (!ok) throw InputError("--set " + s + ": unknown key (" + what + ")");
   }
 }
 

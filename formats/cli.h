@@ -3,6 +3,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace CLI {
 class App;
@@ -10,9 +11,28 @@ class App;
 
 namespace bingrasp {
 
+// The one argument-parsing path of every bingrasp tool:
+//   CLI::App app{...};  ToolArgs common;  AddToolArgs(app, &common);  ... add_option ...
+//   int rc; if (!ParseArgs(app, argc, argv, &rc)) return rc;
+// AddToolArgs adds --version and --set KEY=VALUE (repeatable; a config key such as
+// annotate.stride, applied with the same strict checks as a config file).
+struct ToolArgs {
+  std::vector<std::string> sets;  // "key.path=value", in command-line order
+};
+void AddToolArgs(CLI::App& app, ToolArgs* args);
+
 // Parses a CLI11 command line. Returns true to go on; false when the tool should stop now
-// with *exit_code: 0 after --help, kExitBadInput (2) after a usage error (message printed).
+// with *exit_code: 0 after --help/--version, kExitBadInput (2) after a usage error, printed
+// as one line "TOOL: error: WHAT (see TOOL --help)".
 bool ParseArgs(CLI::App& app, int argc, char** argv, int* exit_code);
+
+// The --set assignments whose key starts with "prefix." (all when prefix is ""), with the
+// prefix removed when `strip` is true.
+std::vector<std::string> SetsUnder(const std::vector<std::string>& sets, const std::string& prefix,
+                                   bool strip);
+// Refuses (InputError) any --set whose key does not start with one of `prefixes`.
+void CheckSetPrefixes(const std::vector<std::string>& sets,
+                      const std::vector<std::string>& prefixes, const std::string& what);
 
 // Runs a tool body and maps exceptions to exit codes and one clear message on stderr:
 // InputError -> 2 ("bingrasp-X: error: ..."), WorkError and others -> 1.

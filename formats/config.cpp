@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -63,6 +64,41 @@ bool ParseBool(const std::string& text, bool* out) {
   return false;
 }
 
+// True if `s` is well-formed UTF-8 (no overlong forms, surrogates or code points > U+10FFFF).
+bool IsUtf8(const std::string& s) {
+  size_t i = 0;
+  while (i < s.size()) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    int n = 0;
+    uint32_t cp = 0;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if ((c & 0xE0) == 0xC0) {
+      n = 1;
+      cp = c & 0x1F;
+    } else if ((c & 0xF0) == 0xE0) {
+      n = 2;
+      cp = c & 0x0F;
+    } else if ((c & 0xF8) == 0xF0) {
+      n = 3;
+      cp = c & 0x07;
+    } else {
+      return false;
+    }
+    if (i + n >= s.size()) return false;  // truncated sequence
+    for (int k = 1; k <= n; ++k) {
+      const unsigned char d = static_cast<unsigned char>(s[i + k]);
+      if ((d & 0xC0) != 0x80) return false;
+      cp = (cp << 6) | (d & 0x3F);
+    }
+    static const uint32_t kMin[] = {0, 0x80, 0x800, 0x10000};
+    if (cp < kMin[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
+    i += n + 1;
+  }
+  return true;
+}
+
 const char* KindName(const YAML::Node& n) {
   switch (n.Type()) {
     case YAML::NodeType::Null:
@@ -93,6 +129,21 @@ struct ConfigMap::Impl {
   mutable std::set<std::string> queried;  // every key asked for, present or not
   mutable std::map<std::string, std::shared_ptr<Impl>> children;
   mutable std::map<std::string, std::vector<std::shared_ptr<Impl>>> child_lists;
+  // Command-line overrides of the document: key path -> "--set a.b=v" (shared by all maps).
+  std::shared_ptr<std::map<std::string, std::string>> overrides =
+      std::make_shared<std::map<std::string, std::string>>();
+
+  // The override that set `key_path` (or something below it), if any.
+  const std::string* OverrideOf(const std::string& key_path) const {
+    for (const auto& [k, text] : *overrides) {
+      if (k == key_path || k.rfind(key_path + ".", 0) == 0) return &text;
+    }
+    return nullptr;
+  }
+  std::string Where(const std::string& key, int line) const {
+    if (const std::string* o = OverrideOf(KeyPath(key))) return *o;
+    return file + ":" + std::to_string(std::max(1, line));
+  }
 
   std::string KeyPath(const std::string& key) const {
     return path.empty() ? key : path + "." + key;
@@ -105,7 +156,7 @@ struct ConfigMap::Impl {
   }
   [[noreturn]] void Fail(const std::string& key, const std::string& what) const {
     std::ostringstream msg;
-    msg << file << ":" << LineOf(key) << ": key '" << KeyPath(key) << "': " << what;
+    msg << Where(key, LineOf(key)) << ": key '" << KeyPath(key) << "': " << what;
     throw InputError(msg.str());
   }
   // The value of `key`, marking it read; a null node if absent.
@@ -120,8 +171,16 @@ struct ConfigMap::Impl {
     if (!v.IsDefined()) Fail(key, "missing (required)");
     return v;
   }
+  // YAML's own typing: a quoted scalar is text, even when it looks like a number.
+  void RefuseQuoted(const std::string& key, const YAML::Node& v, const char* expected) const {
+    if (v.IsScalar() && v.Tag() == "!") {
+      Fail(key, std::string("expected ") + expected + ", got the quoted text \"" + v.Scalar() +
+                    "\" (YAML reads quoted values as text: remove the quotes)");
+    }
+  }
   double ToDouble(const std::string& key, const YAML::Node& v) const {
     double d;
+    RefuseQuoted(key, v, "a number");
     if (!v.IsScalar() || !ParseDouble(v.Scalar(), &d)) {
       Fail(key, "expected a number, got " + Describe(v));
     }
@@ -129,6 +188,7 @@ struct ConfigMap::Impl {
   }
   int64_t ToInt(const std::string& key, const YAML::Node& v) const {
     int64_t i;
+    RefuseQuoted(key, v, "an integer");
     if (!v.IsScalar() || !ParseInt(v.Scalar(), &i)) {
       Fail(key, "expected an integer, got " + Describe(v));
     }
@@ -140,6 +200,7 @@ struct ConfigMap::Impl {
     std::vector<double> out;
     for (const auto& e : v) {
       double d;
+      RefuseQuoted(key, e, "a number");
       if (!e.IsScalar() || !ParseDouble(e.Scalar(), &d)) {
         Fail(key, "expected a sequence of numbers, element " + std::to_string(out.size()) + " is " +
                       Describe(e));
@@ -171,7 +232,7 @@ struct ConfigMap::Impl {
       const std::string& k = it->first.Scalar();
       if (!used.count(k)) {
         std::ostringstream msg;
-        msg << file << ":" << it->first.Mark().line + 1 << ": unknown key '" << KeyPath(k) << "'";
+        msg << Where(k, it->first.Mark().line + 1) << ": unknown key '" << KeyPath(k) << "'";
         if (!queried.empty()) {
           msg << " (known keys here: ";
           bool first = true;
@@ -231,7 +292,51 @@ ConfigMap ConfigMap::LoadString(const std::string& text, const std::string& name
 
 const std::string& ConfigMap::file() const { return impl_->file; }
 std::string ConfigMap::path() const { return impl_->path; }
-int ConfigMap::line() const { return impl_->node.Mark().line + 1; }
+int ConfigMap::line() const { return std::max(1, impl_->node.Mark().line + 1); }
+
+bool ConfigMap::Empty() const { return impl_->node.size() == 0; }
+
+void ConfigMap::Override(const std::string& assignment, const std::string& origin) {
+  const std::string where = origin.empty() ? "--set " + assignment : origin;
+  const size_t eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw InputError(where + ": expected KEY=VALUE, e.g. --set annotate.stride=2");
+  }
+  const std::string key_path = Trim(assignment.substr(0, eq));
+  const std::string value_text = assignment.substr(eq + 1);
+  std::vector<std::string> parts;
+  std::stringstream ss(key_path);
+  for (std::string part; std::getline(ss, part, '.');) {
+    if (part.empty()) throw InputError(where + ": empty key name in '" + key_path + "'");
+    parts.push_back(part);
+  }
+  if (parts.empty()) throw InputError(where + ": expected KEY=VALUE");
+  YAML::Node value;
+  try {
+    value = YAML::Load(value_text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(where + ": the value is not valid YAML: " + e.msg);
+  }
+  if (!value.IsDefined() || value.IsNull()) {
+    throw InputError(where + ": no value after '=' (quote an empty text: " + key_path + "=\"\")");
+  }
+  YAML::Node node;
+  node.reset(impl_->node);
+  std::string prefix = impl_->path;
+  for (size_t i = 0; i + 1 < parts.size(); ++i) {
+    prefix = prefix.empty() ? parts[i] : prefix + "." + parts[i];
+    YAML::Node child = node[parts[i]];
+    if (!child.IsDefined() || child.IsNull()) {
+      node[parts[i]] = YAML::Node(YAML::NodeType::Map);
+      child.reset(node[parts[i]]);
+    } else if (!child.IsMap()) {
+      throw InputError(where + ": '" + prefix + "' is not a section (key: value mapping)");
+    }
+    node.reset(child);
+  }
+  node[parts.back()] = value;
+  (*impl_->overrides)[impl_->KeyPath(key_path)] = where;
+}
 
 bool ConfigMap::Has(const std::string& key) const {
   impl_->queried.insert(key);
@@ -258,6 +363,7 @@ int64_t ConfigMap::GetInt(const std::string& key) const {
 bool ConfigMap::GetBool(const std::string& key) const {
   YAML::Node v = impl_->Require(key);
   bool b;
+  impl_->RefuseQuoted(key, v, "true or false");
   if (!v.IsScalar() || !ParseBool(v.Scalar(), &b)) {
     impl_->Fail(key, "expected true or false, got " + Describe(v));
   }
@@ -267,6 +373,7 @@ bool ConfigMap::GetBool(const std::string& key) const {
 std::string ConfigMap::GetString(const std::string& key) const {
   YAML::Node v = impl_->Require(key);
   if (!v.IsScalar()) impl_->Fail(key, "expected a text value, got " + Describe(v));
+  if (!IsUtf8(v.Scalar())) impl_->Fail(key, "the text is not valid UTF-8");
   return v.Scalar();
 }
 
@@ -283,6 +390,9 @@ std::vector<std::string> ConfigMap::GetStrings(const std::string& key) const {
       impl_->Fail(key, "expected a sequence of text values, element " + std::to_string(out.size()) +
                            " is " + Describe(e));
     }
+    if (!IsUtf8(e.Scalar())) {
+      impl_->Fail(key, "element " + std::to_string(out.size()) + " is not valid UTF-8 text");
+    }
     out.push_back(e.Scalar());
   }
   return out;
@@ -297,6 +407,7 @@ ConfigMap ConfigMap::GetMap(const std::string& key) const {
   auto child = std::make_shared<Impl>();
   child->file = impl_->file;
   child->path = impl_->KeyPath(key);
+  child->overrides = impl_->overrides;
   child->node.reset(v);
   child->CheckDuplicates();
   impl_->children[key] = child;
@@ -326,6 +437,7 @@ std::vector<ConfigMap> ConfigMap::GetMaps(const std::string& key) const {
     auto child = std::make_shared<Impl>();
     child->file = impl_->file;
     child->path = impl_->KeyPath(key) + "[" + std::to_string(i) + "]";
+    child->overrides = impl_->overrides;
     child->node.reset(e);
     child->CheckDuplicates();
     list.push_back(child);
@@ -357,12 +469,13 @@ void ConfigMap::Read(const std::string& key, int64_t* value) const {
 void ConfigMap::Read(const std::string& key, uint64_t* value) const {
   YAML::Node v = impl_->Get(key);
   if (!v.IsDefined()) return;
+  impl_->RefuseQuoted(key, v, "an integer");
   std::string s = v.IsScalar() ? Trim(v.Scalar()) : "";
   if (!s.empty() && s[0] == '+') s = s.substr(1);
   uint64_t u;
   auto r = std::from_chars(s.data(), s.data() + s.size(), u);
   if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size()) {
-    impl_->Fail(key, "expected a non-negative integer, got " + Describe(v));
+    impl_->Fail(key, "expected an integer in [0, 18446744073709551615], got " + Describe(v));
   }
   *value = u;
 }
@@ -568,6 +681,10 @@ void ConfigWriter::Set(const std::string& key, int64_t value) {
   impl_->Add(key, std::to_string(value));  // integers format the same in every locale
 }
 
+void ConfigWriter::Set(const std::string& key, uint64_t value) {
+  impl_->Add(key, std::to_string(value));
+}
+
 void ConfigWriter::Set(const std::string& key, bool value) {
   impl_->Add(key, value ? "true" : "false");
 }
@@ -584,6 +701,10 @@ void ConfigWriter::Set(const std::string& key, const std::vector<double>& value)
 
 void ConfigWriter::SetRange(const std::string& key, double lo, double hi) {
   impl_->Add(key, "[" + FormatDouble(lo) + ", " + FormatDouble(hi) + "]");
+}
+
+void ConfigWriter::SetRange(const std::string& key, int lo, int hi) {
+  impl_->Add(key, "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
 }
 
 std::string ConfigWriter::Text() const {

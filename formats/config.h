@@ -64,6 +64,14 @@ class ConfigMap {
   // An InputError for this map's key, with file and line: "file:line: key 'a.b': what".
   [[noreturn]] void Fail(const std::string& key, const std::string& what) const;
 
+  // Applies a command-line override "a.b.c=VALUE" (VALUE is YAML: 2, [1, 3], text) to this
+  // document, creating missing maps. Messages about an overridden key name the override
+  // instead of a file line; an unknown key stays an error when the options are read.
+  // `origin` names the override in messages (default "--set ASSIGNMENT").
+  void Override(const std::string& assignment, const std::string& origin = "");
+  // True for a document without a single key (an empty or comment-only file).
+  bool Empty() const;
+
   // Throws InputError listing every key of this map (and, recursively, of the maps fetched
   // through GetMap/GetMaps) that was never read.
   void Finish() const;
@@ -85,11 +93,13 @@ class ConfigWriter {
   void Set(const std::string& key, double value);
   void Set(const std::string& key, int64_t value);
   void Set(const std::string& key, int value) { Set(key, static_cast<int64_t>(value)); }
+  void Set(const std::string& key, uint64_t value);
   void Set(const std::string& key, bool value);
   void Set(const std::string& key, const std::string& value);
   void Set(const std::string& key, const char* value) { Set(key, std::string(value)); }
   void Set(const std::string& key, const std::vector<double>& value);
   void SetRange(const std::string& key, double lo, double hi);
+  void SetRange(const std::string& key, int lo, int hi);  // integers stay integers
   std::string Text() const;  // locale-independent, round-trips doubles exactly
 
  private:

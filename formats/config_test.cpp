@@ -212,7 +212,7 @@ TEST(ConfigWriter, StringsIntsBoolsAndNesting) {
   w.BeginMap("empty");
   w.EndMap();
   for (size_t i = 0; i < strings.size(); ++i) w.Set("s" + std::to_string(i), strings[i]);
-  w.SetRange("range", 0.25, 4);
+  w.SetRange("range", 0.25, 4.0);
   w.EndMap();
   const std::string text = w.Text();
   const ConfigMap c = ConfigMap::LoadString(text, "w.yaml");

@@ -549,8 +549,11 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     bool no_config = false;
     app.add_flag("--no-config", no_config, "Do not print the resolved config");
+    ToolArgs common;
+    AddToolArgs(app, &common);
     int rc = 0;
     if (!ParseArgs(app, argc, argv, &rc)) return rc;
+    CheckSetPrefixes(common.sets, {}, "bingrasp-inspect reads no config keys");
     opt.show_config = !no_config;
     const int modes = !opt.path.empty() + !opt.mesh.empty() + !opt.manifest.empty();
     if (modes != 1) {

@@ -70,7 +70,13 @@ struct ViewRecord {
   std::map<std::string, Raster<uint8_t>> labels_u8;  // labels/<name>: suction, finger, region, ...
   std::map<std::string, Raster<uint16_t>> labels_u16;  // labels/<name>: finger_angles
   std::map<std::string, Raster<float>> scores;         // scores/<name>, stored as float16
+  // Text attributes of labels/: what made the labels (kLabelAttrNames).
+  std::map<std::string, std::string> labels_attrs;
 };
+
+// labels/ attributes: the annotate options and the whole gripper (resolved YAML) that made
+// the labels, and the sha256 of that gripper text.
+inline constexpr const char* kLabelAttrNames[] = {"annotate", "gripper", "gripper_sha256"};
 
 struct SceneRecord {
   int format_version = kFormatVersion;

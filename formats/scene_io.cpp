@@ -474,7 +474,9 @@ void WriteContents(hid_t file, const SceneRecord& scene, const std::vector<Image
             jobs[next_job].group[gname.size()] == '/')) {
       const ImageJob& job = jobs[next_job];
       if (job.group == gname + "/labels" && !made_labels) {
-        w.Group(job.group);
+        Hid labels = w.Group(job.group);
+        for (const auto& [key, text] : v.labels_attrs)
+          w.AttrString(labels.get(), key.c_str(), text);
         made_labels = true;
       }
       if (job.group == gname + "/scores" && !made_scores) {
@@ -801,6 +803,13 @@ SceneRecord ReadSceneLocked(const std::string& path, const SceneReadOptions& opt
     const auto dist = r.Doubles(g + "/distortion", {5});
     for (int k = 0; k < 5; ++k) v.intrinsics.distortion[k] = dist[k];
     v.world_from_cam = r.Pose(g + "/world_from_cam");
+    if (r.Exists(g + "/labels")) {
+      Hid lg(H5Gopen2(file.get(), (g + "/labels").c_str(), H5P_DEFAULT));
+      for (const char* key : kLabelAttrNames) {
+        if (H5Aexists(lg.get(), key) > 0)
+          v.labels_attrs[key] = r.AttrString(lg.get(), g + "/labels", key);
+      }
+    }
     if (options.images) {
       if (r.Exists(g + "/rgb")) v.rgb = r.Image<uint8_t>(g + "/rgb", 3);
       if (r.Exists(g + "/depth")) v.depth = r.Image<float>(g + "/depth", 1);
@@ -852,7 +861,9 @@ void RewriteSceneLabels(const std::string& path, const SceneRecord& scene,
     full.views[i].labels_u8 = scene.views[i].labels_u8;
     full.views[i].labels_u16 = scene.views[i].labels_u16;
     full.views[i].scores = scene.views[i].scores;
+    full.views[i].labels_attrs = scene.views[i].labels_attrs;
   }
+  full.config_yaml = scene.config_yaml;  // its annotate: section says how the labels were made
   WriteScene(path, full, options);
 }
 

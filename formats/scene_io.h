@@ -31,8 +31,9 @@ struct SceneReadOptions {
 SceneRecord ReadScene(const std::string& path, const SceneReadOptions& options = {});
 
 // Replaces the labels/ and scores/ groups of every view in an existing scene file with the
-// given ones (views[i] of `scene`), atomically (copy to temporary, rewrite, rename). Used
-// by bingrasp-annotate to re-label without re-rendering.
+// given ones (views[i] of `scene`, with their labels/ attributes) and the root `config`
+// with scene.config_yaml, atomically (copy to temporary, rewrite, rename). Used by
+// bingrasp-annotate to re-label without re-rendering.
 void RewriteSceneLabels(const std::string& path, const SceneRecord& scene,
                         const SceneWriteOptions& options = {});
 

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "formats/error.h"
+#include "formats/options.h"
 #include "formats/random.h"
 
 namespace bingrasp {
@@ -12,71 +13,38 @@ namespace {
 constexpr double kDegToRad = M_PI / 180.0;
 }
 
-CameraOptions CameraOptions::FromConfig(const ConfigMap& config) {
-  CameraOptions o;
-  config.Read("views", &o.views);
-  config.Read("width_px", &o.width_px);
-  config.Read("height_px", &o.height_px);
+void CameraOptions::Declare(OptionTable* t) {
+  t->Add("views", &views, "views per scene (the paper: 8)").Range(1, 1000);
+  t->Add("width_px", &width_px, "image width").Range(16, 8192);
+  t->Add("height_px", &height_px, "image height").Range(16, 8192);
+  t->Add("fx_px", &fx_px, "focal length (L515 colour stream at 640x480: ~615)").Above(0);
+  t->Add("fy_px", &fy_px, "focal length").Above(0);
+  t->Add("cx_px", &cx_px, "principal point (default: the image centre)");
+  t->Add("cy_px", &cy_px, "principal point (default: the image centre)");
+  t->Add("focal_jitter", &focal_jitter, "fx, fy scaled by 1 + U(-j, j) per view").Range(0.0, 0.5);
+  t->Add("principal_jitter_px", &principal_jitter_px, "cx, cy shifted by U(-j, j) per view")
+      .Range(0.0, 100.0);
+  t->AddRange("distance_m", &distance_min_m, &distance_max_m,
+              "camera to its look-at point on the bin floor")
+      .Range(0.05, 10.0);
+  t->Add("tilt_max_deg", &tilt_max_deg, "optical axis from straight down (uniform on the cap)")
+      .Range(0.0, 80.0);
+  t->Add("look_at_jitter_m", &look_at_jitter_m, "look-at point: floor centre + U(-j, j) in x, y")
+      .Range(0.0, 1.0);
+  t->AddRange("roll_deg", &roll_min_deg, &roll_max_deg, "roll about the optical axis")
+      .Range(-360.0, 360.0);
   // The principal point follows the image size unless given.
-  o.cx_px = (o.width_px - 1) / 2.0;
-  o.cy_px = (o.height_px - 1) / 2.0;
-  config.Read("fx_px", &o.fx_px);
-  config.Read("fy_px", &o.fy_px);
-  config.Read("cx_px", &o.cx_px);
-  config.Read("cy_px", &o.cy_px);
-  config.Read("focal_jitter", &o.focal_jitter);
-  config.Read("principal_jitter_px", &o.principal_jitter_px);
-  config.ReadRange("distance_m", &o.distance_min_m, &o.distance_max_m);
-  config.Read("tilt_max_deg", &o.tilt_max_deg);
-  config.Read("look_at_jitter_m", &o.look_at_jitter_m);
-  config.ReadRange("roll_deg", &o.roll_min_deg, &o.roll_max_deg);
-  config.CheckRange("views", o.views, 1, 1000);
-  config.CheckRange("width_px", o.width_px, 16, 8192);
-  config.CheckRange("height_px", o.height_px, 16, 8192);
-  config.CheckPositive("fx_px", o.fx_px);
-  config.CheckPositive("fy_px", o.fy_px);
-  config.CheckRange("focal_jitter", o.focal_jitter, 0.0, 0.5);
-  config.CheckRange("principal_jitter_px", o.principal_jitter_px, 0.0, 100.0);
-  config.CheckRange("distance_m", o.distance_min_m, 0.05, 10.0);
-  config.CheckRange("distance_m", o.distance_max_m, 0.05, 10.0);
-  config.CheckRange("tilt_max_deg", o.tilt_max_deg, 0.0, 80.0);
-  config.CheckRange("look_at_jitter_m", o.look_at_jitter_m, 0.0, 1.0);
-  config.CheckRange("roll_deg", o.roll_min_deg, -360.0, 360.0);
-  config.CheckRange("roll_deg", o.roll_max_deg, -360.0, 360.0);
-  o.Check();
-  config.Finish();  // a misspelt key is an error, not a silent default
-  return o;
+  t->AfterRead([this](const ConfigMap& c) {
+    if (!c.Has("cx_px")) cx_px = (width_px - 1) / 2.0;
+    if (!c.Has("cy_px")) cy_px = (height_px - 1) / 2.0;
+  });
 }
 
-void CameraOptions::Write(ConfigWriter* w) const {
-  w->Set("views", views);
-  w->Set("width_px", width_px);
-  w->Set("height_px", height_px);
-  w->Set("fx_px", fx_px);
-  w->Set("fy_px", fy_px);
-  w->Set("cx_px", cx_px);
-  w->Set("cy_px", cy_px);
-  w->Set("focal_jitter", focal_jitter);
-  w->Set("principal_jitter_px", principal_jitter_px);
-  w->SetRange("distance_m", distance_min_m, distance_max_m);
-  w->Set("tilt_max_deg", tilt_max_deg);
-  w->Set("look_at_jitter_m", look_at_jitter_m);
-  w->SetRange("roll_deg", roll_min_deg, roll_max_deg);
+CameraOptions CameraOptions::FromConfig(const ConfigMap& c) {
+  return ReadOptions<CameraOptions>(c);
 }
-
-void CameraOptions::Check() const {
-  auto fail = [](const std::string& what) { throw InputError("camera: " + what); };
-  if (views < 1) fail("views must be >= 1");
-  if (width_px < 16 || height_px < 16) fail("width_px and height_px must be >= 16");
-  if (!(fx_px > 0) || !(fy_px > 0)) fail("fx_px and fy_px must be > 0");
-  if (!(distance_min_m > 0) || distance_min_m > distance_max_m) {
-    fail("distance_m must be [lo, hi] with 0 < lo <= hi");
-  }
-  if (!(tilt_max_deg >= 0 && tilt_max_deg < 90)) fail("tilt_max_deg must be in [0, 90)");
-  if (!(focal_jitter >= 0 && focal_jitter < 1)) fail("focal_jitter must be in [0, 1)");
-  if (!(look_at_jitter_m >= 0) || !(principal_jitter_px >= 0)) fail("jitters must be >= 0");
-  if (roll_min_deg > roll_max_deg) fail("roll_deg must be [lo, hi] with lo <= hi");
-}
+void CameraOptions::Write(ConfigWriter* w) const { WriteOptions(*this, w); }
+void CameraOptions::Check() const { CheckOptions(*this, "camera"); }
 
 Eigen::Matrix4d LookAt(const Eigen::Vector3d& eye_in_world, const Eigen::Vector3d& target_in_world,
                        double roll_rad) {

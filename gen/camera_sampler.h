@@ -12,6 +12,8 @@
 
 namespace bingrasp {
 
+class OptionTable;
+
 // Config section `camera:`.
 struct CameraOptions {
   int views = 8;                     // views per scene
@@ -30,6 +32,7 @@ struct CameraOptions {
   double roll_min_deg = -180.0;    // roll about the optical axis, degrees
   double roll_max_deg = 180.0;
 
+  void Declare(OptionTable* table);  // the one declaration of every key
   static CameraOptions FromConfig(const ConfigMap& config);
   void Write(ConfigWriter* writer) const;
   void Check() const;  // throws InputError naming the key

@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "formats/error.h"
+#include "formats/options.h"
 #include "formats/random.h"
 
 namespace bingrasp {
@@ -20,183 +21,106 @@ constexpr double kDegToRad = kPi / 180.0;
 
 // --- Options -----------------------------------------------------------------------------
 
+void BinOptions::Declare(OptionTable* t) {
+  t->AddRange("inner_size_x_m", &inner_size_x_min_m, &inner_size_x_max_m,
+              "inner length, uniform per scene")
+      .Range(0.05, 5.0);
+  t->AddRange("inner_size_y_m", &inner_size_y_min_m, &inner_size_y_max_m, "inner width")
+      .Range(0.05, 5.0);
+  t->AddRange("wall_height_m", &wall_height_min_m, &wall_height_max_m, "inner floor to wall top")
+      .Range(0.01, 5.0);
+  t->Add("wall_thickness_m", &wall_thickness_m, "walls and floor").Range(0.002, 0.5);
+  t->Add("position_jitter_m", &position_jitter_m,
+         "bin centre offset from the world origin, uniform in [-j, j] in x and y")
+      .Range(0.0, 1.0);
+  t->AddDegrees("yaw_jitter_deg", &yaw_jitter_rad, "bin rotation about z, uniform in [-j, j]")
+      .Range(0.0, 180.0);
+  t->Add("friction", &friction, "Coulomb coefficient of the bin and table").Range(0.0, 5.0);
+  t->Add("restitution", &restitution, "bin and table restitution").Range(0.0, 1.0);
+}
+
 BinOptions BinOptions::FromConfig(const ConfigMap& config) {
-  BinOptions o;
-  config.ReadRange("inner_size_x_m", &o.inner_size_x_min_m, &o.inner_size_x_max_m);
-  config.ReadRange("inner_size_y_m", &o.inner_size_y_min_m, &o.inner_size_y_max_m);
-  config.ReadRange("wall_height_m", &o.wall_height_min_m, &o.wall_height_max_m);
-  config.Read("wall_thickness_m", &o.wall_thickness_m);
-  config.Read("position_jitter_m", &o.position_jitter_m);
-  double yaw_deg = o.yaw_jitter_rad / kDegToRad;
-  config.Read("yaw_jitter_deg", &yaw_deg);
-  o.yaw_jitter_rad = yaw_deg * kDegToRad;
-  config.Read("friction", &o.friction);
-  config.Read("restitution", &o.restitution);
-  config.CheckRange("inner_size_x_m", o.inner_size_x_min_m, 0.05, 5.0);
-  config.CheckRange("inner_size_x_m", o.inner_size_x_max_m, 0.05, 5.0);
-  config.CheckRange("inner_size_y_m", o.inner_size_y_min_m, 0.05, 5.0);
-  config.CheckRange("inner_size_y_m", o.inner_size_y_max_m, 0.05, 5.0);
-  config.CheckRange("wall_height_m", o.wall_height_min_m, 0.01, 5.0);
-  config.CheckRange("wall_height_m", o.wall_height_max_m, 0.01, 5.0);
-  config.CheckRange("wall_thickness_m", o.wall_thickness_m, 0.002, 0.5);
-  config.CheckRange("position_jitter_m", o.position_jitter_m, 0.0, 1.0);
-  config.CheckRange("yaw_jitter_deg", yaw_deg, 0.0, 180.0);
-  config.CheckRange("friction", o.friction, 0.0, 5.0);
-  config.CheckRange("restitution", o.restitution, 0.0, 1.0);
-  config.Finish();
-  return o;
+  return ReadOptions<BinOptions>(config);
 }
+void BinOptions::Write(ConfigWriter* w) const { WriteOptions(*this, w); }
+void BinOptions::Check() const { CheckOptions(*this, "bin"); }
 
-void BinOptions::Write(ConfigWriter* w) const {
-  w->SetRange("inner_size_x_m", inner_size_x_min_m, inner_size_x_max_m);
-  w->SetRange("inner_size_y_m", inner_size_y_min_m, inner_size_y_max_m);
-  w->SetRange("wall_height_m", wall_height_min_m, wall_height_max_m);
-  w->Set("wall_thickness_m", wall_thickness_m);
-  w->Set("position_jitter_m", position_jitter_m);
-  w->Set("yaw_jitter_deg", yaw_jitter_rad / kDegToRad);
-  w->Set("friction", friction);
-  w->Set("restitution", restitution);
-}
-
-void BinOptions::Check() const {
-  auto fail = [](const std::string& what) { throw InputError("bin options: " + what); };
-  if (!(inner_size_x_min_m > 0 && inner_size_x_min_m <= inner_size_x_max_m)) {
-    fail("inner_size_x_m must be a range 0 < lo <= hi");
-  }
-  if (!(inner_size_y_min_m > 0 && inner_size_y_min_m <= inner_size_y_max_m)) {
-    fail("inner_size_y_m must be a range 0 < lo <= hi");
-  }
-  if (!(wall_height_min_m > 0 && wall_height_min_m <= wall_height_max_m)) {
-    fail("wall_height_m must be a range 0 < lo <= hi");
-  }
-  if (!(wall_thickness_m > 0)) fail("wall_thickness_m must be > 0");
-  if (!(position_jitter_m >= 0 && yaw_jitter_rad >= 0)) fail("jitters must be >= 0");
+void ObjectSamplingOptions::Declare(OptionTable* t) {
+  t->AddRange("count", &count_min, &count_max,
+              "objects per scene, uniform; drawn from the manifest by weight")
+      .Range(0, 1000);
+  t->AddRange("scale_jitter", &scale_jitter_min, &scale_jitter_max,
+              "size multiplier on the mesh's unit (mass follows its cube)")
+      .Range(0.1, 10.0);
+  // [0, 0] would make bins without objects: nothing to label.
+  t->Rule(
+      "count", [this] { return count_max >= 1; },
+      "expected at least one object per scene (hi >= 1)");
 }
 
 ObjectSamplingOptions ObjectSamplingOptions::FromConfig(const ConfigMap& config) {
-  ObjectSamplingOptions o;
-  config.ReadRange("count", &o.count_min, &o.count_max);
-  config.ReadRange("scale_jitter", &o.scale_jitter_min, &o.scale_jitter_max);
-  config.CheckRange("count", o.count_min, 0, 1000);
-  config.CheckRange("count", o.count_max, 0, 1000);
-  config.CheckRange("scale_jitter", o.scale_jitter_min, 0.1, 10.0);
-  config.CheckRange("scale_jitter", o.scale_jitter_max, 0.1, 10.0);
-  config.Finish();
-  return o;
+  return ReadOptions<ObjectSamplingOptions>(config);
 }
+void ObjectSamplingOptions::Write(ConfigWriter* w) const { WriteOptions(*this, w); }
+void ObjectSamplingOptions::Check() const { CheckOptions(*this, "objects"); }
 
-void ObjectSamplingOptions::Write(ConfigWriter* w) const {
-  w->SetRange("count", count_min, count_max);
-  w->SetRange("scale_jitter", scale_jitter_min, scale_jitter_max);
-}
-
-void ObjectSamplingOptions::Check() const {
-  if (!(count_min >= 0 && count_min <= count_max)) {
-    throw InputError("objects options: count must be a range 0 <= lo <= hi");
-  }
-  if (!(scale_jitter_min > 0 && scale_jitter_min <= scale_jitter_max)) {
-    throw InputError("objects options: scale_jitter must be a range 0 < lo <= hi");
-  }
+void PhysicsOptions::Declare(OptionTable* t) {
+  t->Add("step_hz", &step_hz, "simulation steps per simulated second").Range(30.0, 10000.0);
+  t->Add("max_sim_time_s", &max_sim_time_s, "cap on simulated time of one scene")
+      .Range(0.01, 600.0);
+  t->Add("settle_linear_speed_m_s", &settle_linear_speed_m_s,
+         "settled: every object slower than this ...")
+      .Range(1e-6, 10.0);
+  t->Add("settle_angular_speed_rad_s", &settle_angular_speed_rad_s, "... and turning slower ...")
+      .Range(1e-6, 100.0);
+  t->Add("settle_duration_s", &settle_duration_s, "... for this long").Range(0.0, 60.0);
+  t->Add("spawn_clearance_m", &spawn_clearance_m, "gap below each spawn wave").Range(0.0, 1.0);
+  t->Add("wave_size", &wave_size, "objects dropped together").Range(1, 1000);
+  t->Add("wave_interval_s", &wave_interval_s, "simulated time between waves").Range(0.0, 60.0);
+  t->Add("solver_iterations", &solver_iterations, "sequential impulse iterations per step")
+      .Range(1, 1000);
+  t->Add("collision_margin_m", &collision_margin_m,
+         "Bullet contact margin; hulls are shrunk by it so surfaces stay exact")
+      .Range(1e-4, 0.02);
+  t->Add("linear_damping", &linear_damping, "velocity damping, 1/s").Range(0.0, 1.0);
+  t->Add("angular_damping", &angular_damping, "angular velocity damping, 1/s").Range(0.0, 1.0);
+  t->Add("rolling_friction", &rolling_friction, "lever arm (m) of rolling resistance")
+      .Range(0.0, 1.0);
+  t->Add("sleep_after_s", &sleep_after_s, "a body calm this long sleeps until something hits it")
+      .Range(0.0, 60.0);
+  t->Add("inertia_scale", &inertia_scale, "inertia multiplier: steadies small light objects")
+      .Range(1.0, 100.0);
+  t->Add("settle_damping_after_s", &settle_damping_after_s,
+         "after the last wave has fallen this long ...")
+      .Range(0.0, 600.0);
+  t->Add("settle_linear_damping", &settle_linear_damping,
+         "... damping (1/s) rises to these, draining a pile's creep")
+      .Range(0.0, 1.0);
+  t->Add("settle_angular_damping", &settle_angular_damping, "(1/s)").Range(0.0, 1.0);
+  t->Add("gravity_m_s2", &gravity_m_s2, "gravity").Range(0.1, 100.0);
+  t->Add("hull_max_vertices", &hull_max_vertices, "vertices per convex hull").Range(8, 1024);
+  t->Add("concave_volume_ratio", &concave_volume_ratio, "mesh volume / hull volume below this ...")
+      .Range(0.0, 1.0);
+  t->Add("concave_min_missing_volume_m3", &concave_min_missing_volume_m3,
+         "... and cavities at least this large: convex decomposition")
+      .Range(0.0, 1.0);
+  t->Add("decomposition_max_parts", &decomposition_max_parts, "convex parts per decomposed object")
+      .Range(1, 64);
+  t->Add("decomposition_max_triangles", &decomposition_max_triangles,
+         "mesh simplified to about this before HACD")
+      .Range(100, 1000000);
+  // The cache only makes runs faster, never different: the resolved folder is not recorded
+  // so that the same seed gives the same bytes on every machine.
+  t->Add("cache_dir", &cache_dir,
+         "collision cache; \"\" = $BINGRASP_CACHE_DIR, $XDG_CACHE_HOME/bingrasp or "
+         "~/.cache/bingrasp");
 }
 
 PhysicsOptions PhysicsOptions::FromConfig(const ConfigMap& c) {
-  PhysicsOptions o;
-  c.Read("step_hz", &o.step_hz);
-  c.Read("max_sim_time_s", &o.max_sim_time_s);
-  c.Read("settle_linear_speed_m_s", &o.settle_linear_speed_m_s);
-  c.Read("settle_angular_speed_rad_s", &o.settle_angular_speed_rad_s);
-  c.Read("settle_duration_s", &o.settle_duration_s);
-  c.Read("spawn_clearance_m", &o.spawn_clearance_m);
-  c.Read("wave_size", &o.wave_size);
-  c.Read("wave_interval_s", &o.wave_interval_s);
-  c.Read("solver_iterations", &o.solver_iterations);
-  c.Read("collision_margin_m", &o.collision_margin_m);
-  c.Read("linear_damping", &o.linear_damping);
-  c.Read("angular_damping", &o.angular_damping);
-  c.Read("rolling_friction", &o.rolling_friction);
-  c.Read("sleep_after_s", &o.sleep_after_s);
-  c.Read("inertia_scale", &o.inertia_scale);
-  c.Read("settle_damping_after_s", &o.settle_damping_after_s);
-  c.Read("settle_linear_damping", &o.settle_linear_damping);
-  c.Read("settle_angular_damping", &o.settle_angular_damping);
-  c.Read("gravity_m_s2", &o.gravity_m_s2);
-  c.Read("hull_max_vertices", &o.hull_max_vertices);
-  c.Read("concave_volume_ratio", &o.concave_volume_ratio);
-  c.Read("concave_min_missing_volume_m3", &o.concave_min_missing_volume_m3);
-  c.Read("decomposition_max_parts", &o.decomposition_max_parts);
-  c.Read("decomposition_max_triangles", &o.decomposition_max_triangles);
-  c.Read("cache_dir", &o.cache_dir);
-  c.CheckRange("step_hz", o.step_hz, 30.0, 10000.0);
-  c.CheckRange("max_sim_time_s", o.max_sim_time_s, 0.01, 600.0);
-  c.CheckRange("settle_linear_speed_m_s", o.settle_linear_speed_m_s, 1e-6, 10.0);
-  c.CheckRange("settle_angular_speed_rad_s", o.settle_angular_speed_rad_s, 1e-6, 100.0);
-  c.CheckRange("settle_duration_s", o.settle_duration_s, 0.0, 60.0);
-  c.CheckRange("spawn_clearance_m", o.spawn_clearance_m, 0.0, 1.0);
-  c.CheckRange("wave_size", o.wave_size, 1, 1000);
-  c.CheckRange("wave_interval_s", o.wave_interval_s, 0.0, 60.0);
-  c.CheckRange("solver_iterations", o.solver_iterations, 1, 1000);
-  c.CheckRange("collision_margin_m", o.collision_margin_m, 1e-4, 0.02);
-  c.CheckRange("linear_damping", o.linear_damping, 0.0, 1.0);
-  c.CheckRange("angular_damping", o.angular_damping, 0.0, 1.0);
-  c.CheckRange("rolling_friction", o.rolling_friction, 0.0, 1.0);
-  c.CheckRange("sleep_after_s", o.sleep_after_s, 0.0, 60.0);
-  c.CheckRange("inertia_scale", o.inertia_scale, 1.0, 100.0);
-  c.CheckRange("settle_damping_after_s", o.settle_damping_after_s, 0.0, 600.0);
-  c.CheckRange("settle_linear_damping", o.settle_linear_damping, 0.0, 1.0);
-  c.CheckRange("settle_angular_damping", o.settle_angular_damping, 0.0, 1.0);
-  c.CheckRange("gravity_m_s2", o.gravity_m_s2, 0.1, 100.0);
-  c.CheckRange("hull_max_vertices", o.hull_max_vertices, 8, 1024);
-  c.CheckRange("concave_volume_ratio", o.concave_volume_ratio, 0.0, 1.0);
-  c.CheckRange("concave_min_missing_volume_m3", o.concave_min_missing_volume_m3, 0.0, 1.0);
-  c.CheckRange("decomposition_max_parts", o.decomposition_max_parts, 1, 64);
-  c.CheckRange("decomposition_max_triangles", o.decomposition_max_triangles, 100, 1000000);
-  c.Finish();
-  return o;
+  return ReadOptions<PhysicsOptions>(c);
 }
-
-void PhysicsOptions::Write(ConfigWriter* w) const {
-  w->Set("step_hz", step_hz);
-  w->Set("max_sim_time_s", max_sim_time_s);
-  w->Set("settle_linear_speed_m_s", settle_linear_speed_m_s);
-  w->Set("settle_angular_speed_rad_s", settle_angular_speed_rad_s);
-  w->Set("settle_duration_s", settle_duration_s);
-  w->Set("spawn_clearance_m", spawn_clearance_m);
-  w->Set("wave_size", wave_size);
-  w->Set("wave_interval_s", wave_interval_s);
-  w->Set("solver_iterations", solver_iterations);
-  w->Set("collision_margin_m", collision_margin_m);
-  w->Set("linear_damping", linear_damping);
-  w->Set("angular_damping", angular_damping);
-  w->Set("rolling_friction", rolling_friction);
-  w->Set("sleep_after_s", sleep_after_s);
-  w->Set("inertia_scale", inertia_scale);
-  w->Set("settle_damping_after_s", settle_damping_after_s);
-  w->Set("settle_linear_damping", settle_linear_damping);
-  w->Set("settle_angular_damping", settle_angular_damping);
-  w->Set("gravity_m_s2", gravity_m_s2);
-  w->Set("hull_max_vertices", hull_max_vertices);
-  w->Set("concave_volume_ratio", concave_volume_ratio);
-  w->Set("concave_min_missing_volume_m3", concave_min_missing_volume_m3);
-  w->Set("decomposition_max_parts", decomposition_max_parts);
-  w->Set("decomposition_max_triangles", decomposition_max_triangles);
-  // The cache only makes runs faster, never different: the resolved folder is not recorded
-  // so that the same seed gives the same bytes on every machine.
-  w->Set("cache_dir", cache_dir);
-}
-
-void PhysicsOptions::Check() const {
-  auto fail = [](const std::string& what) { throw InputError("physics options: " + what); };
-  if (!(step_hz >= 30)) fail("step_hz must be >= 30");
-  if (!(max_sim_time_s > 0)) fail("max_sim_time_s must be > 0");
-  if (!(settle_linear_speed_m_s > 0 && settle_angular_speed_rad_s > 0)) {
-    fail("settle speeds must be > 0");
-  }
-  if (wave_size < 1) fail("wave_size must be >= 1");
-  if (solver_iterations < 1) fail("solver_iterations must be >= 1");
-  if (!(collision_margin_m > 0)) fail("collision_margin_m must be > 0");
-  if (hull_max_vertices < 8) fail("hull_max_vertices must be >= 8");
-  if (decomposition_max_parts < 1) fail("decomposition_max_parts must be >= 1");
-}
+void PhysicsOptions::Write(ConfigWriter* w) const { WriteOptions(*this, w); }
+void PhysicsOptions::Check() const { CheckOptions(*this, "physics"); }
 
 std::string PhysicsOptions::ResolvedCacheDir() const {
   if (!cache_dir.empty()) return cache_dir;

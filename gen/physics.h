@@ -30,6 +30,8 @@
 
 namespace bingrasp {
 
+class OptionTable;
+
 // Config section `bin:`. Sizes are inner sizes; each [lo, hi] range is sampled uniformly per
 // scene.
 struct BinOptions {
@@ -45,6 +47,7 @@ struct BinOptions {
   double friction = 0.5;     // Coulomb coefficient of the bin and table
   double restitution = 0.1;  // dimensionless
 
+  void Declare(OptionTable* table);  // the one declaration of every key (physics.cpp)
   static BinOptions FromConfig(const ConfigMap& config);
   void Write(ConfigWriter* writer) const;
   void Check() const;  // throws InputError
@@ -57,6 +60,7 @@ struct ObjectSamplingOptions {
   double scale_jitter_min = 1.0;  // uniform size multiplier on top of the mesh unit;
   double scale_jitter_max = 1.0;  // config scale_jitter: [lo, hi]. Mass scales with its cube.
 
+  void Declare(OptionTable* table);
   static ObjectSamplingOptions FromConfig(const ConfigMap& config);
   void Write(ConfigWriter* writer) const;
   void Check() const;
@@ -97,6 +101,7 @@ struct PhysicsOptions {
   int decomposition_max_triangles = 3000;       // mesh simplified to about this before HACD
   std::string cache_dir;  // "" = $BINGRASP_CACHE_DIR, $XDG_CACHE_HOME/bingrasp, ~/.cache/...
 
+  void Declare(OptionTable* table);
   static PhysicsOptions FromConfig(const ConfigMap& config);
   void Write(ConfigWriter* writer) const;
   void Check() const;

@@ -8,6 +8,7 @@
 
 #include "formats/error.h"
 #include "formats/image_io.h"
+#include "formats/options.h"
 #include "formats/random.h"
 #include "gen/render.h"
 #include "gen/shading.h"
@@ -31,139 +32,74 @@ std::vector<std::string> ImagesIn(const std::string& dir) {
 
 }  // namespace
 
-RenderOptions RenderOptions::FromConfig(const ConfigMap& c) {
-  RenderOptions o;
-  // Read as numbers: the resolved config writes every range as [lo, hi] of doubles.
-  double lights_lo = o.lights_min, lights_hi = o.lights_max;
-  c.ReadRange("lights", &lights_lo, &lights_hi);
-  if (lights_lo != std::floor(lights_lo) || lights_hi != std::floor(lights_hi)) {
-    c.Fail("lights", "expected whole numbers of lights");
-  }
-  c.CheckRange("lights", lights_lo, 1, 4);
-  c.CheckRange("lights", lights_hi, 1, 4);
-  o.lights_min = static_cast<int>(lights_lo);
-  o.lights_max = static_cast<int>(lights_hi);
-  c.Read("area_light_prob", &o.area_light_prob);
-  c.ReadRange("area_radius_m", &o.area_radius_min_m, &o.area_radius_max_m);
-  c.ReadRange("light_height_m", &o.light_height_min_m, &o.light_height_max_m);
-  c.Read("light_offset_max_m", &o.light_offset_max_m);
-  c.ReadRange("intensity", &o.intensity_min, &o.intensity_max);
-  c.ReadRange("colour_temp_k", &o.colour_temp_min_k, &o.colour_temp_max_k);
-  c.ReadRange("ambient", &o.ambient_min, &o.ambient_max);
-  c.Read("hue_jitter_deg", &o.hue_jitter_deg);
-  c.Read("saturation_jitter", &o.saturation_jitter);
-  c.Read("value_jitter", &o.value_jitter);
-  c.Read("procedural_texture_prob", &o.procedural_texture_prob);
-  c.Read("bin_texture_prob", &o.bin_texture_prob);
-  c.Read("table_texture_prob", &o.table_texture_prob);
-  c.Read("texture_dir", &o.texture_dir);
-  c.Read("texture_image_prob", &o.texture_image_prob);
-  c.ReadRange("exposure_ev", &o.exposure_min_ev, &o.exposure_max_ev);
-  c.ReadRange("rgb_noise", &o.rgb_noise_min, &o.rgb_noise_max);
-  c.ReadRange("blur_px", &o.blur_min_px, &o.blur_max_px);
-  c.ReadRange("specular", &o.specular_min, &o.specular_max);
-  c.ReadRange("shininess", &o.shininess_min, &o.shininess_max);
-  c.Read("metallic_specular", &o.metallic_specular);
-  c.Read("transparent_transmission", &o.transparent_transmission);
-  c.Read("max_transparent_layers", &o.max_transparent_layers);
-  c.ReadRange("background", &o.background_min, &o.background_max);
-  for (const char* key :
-       {"area_light_prob", "procedural_texture_prob", "bin_texture_prob", "table_texture_prob",
-        "texture_image_prob", "metallic_specular", "transparent_transmission"}) {
-    double v = 0;
-    if (!c.Has(key)) continue;
-    c.Read(key, &v);
-    c.CheckRange(key, v, 0.0, 1.0);
-  }
-  c.CheckRange("area_radius_m", o.area_radius_min_m, 0.0, 2.0);
-  c.CheckRange("area_radius_m", o.area_radius_max_m, 0.0, 2.0);
-  c.CheckRange("light_height_m", o.light_height_min_m, 0.1, 20.0);
-  c.CheckRange("light_height_m", o.light_height_max_m, 0.1, 20.0);
-  c.CheckRange("light_offset_max_m", o.light_offset_max_m, 0.0, 20.0);
-  c.CheckRange("intensity", o.intensity_min, 0.0, 100.0);
-  c.CheckRange("intensity", o.intensity_max, 0.0, 100.0);
-  c.CheckRange("colour_temp_k", o.colour_temp_min_k, 1000.0, 40000.0);
-  c.CheckRange("colour_temp_k", o.colour_temp_max_k, 1000.0, 40000.0);
-  c.CheckRange("ambient", o.ambient_min, 0.0, 10.0);
-  c.CheckRange("ambient", o.ambient_max, 0.0, 10.0);
-  c.CheckRange("hue_jitter_deg", o.hue_jitter_deg, 0.0, 180.0);
-  c.CheckRange("saturation_jitter", o.saturation_jitter, 0.0, 1.0);
-  c.CheckRange("value_jitter", o.value_jitter, 0.0, 1.0);
-  c.CheckRange("exposure_ev", o.exposure_min_ev, -10.0, 10.0);
-  c.CheckRange("exposure_ev", o.exposure_max_ev, -10.0, 10.0);
-  c.CheckRange("rgb_noise", o.rgb_noise_min, 0.0, 1.0);
-  c.CheckRange("rgb_noise", o.rgb_noise_max, 0.0, 1.0);
-  c.CheckRange("blur_px", o.blur_min_px, 0.0, 10.0);
-  c.CheckRange("blur_px", o.blur_max_px, 0.0, 10.0);
-  c.CheckRange("specular", o.specular_min, 0.0, 1.0);
-  c.CheckRange("specular", o.specular_max, 0.0, 1.0);
-  c.CheckRange("shininess", o.shininess_min, 1.0, 10000.0);
-  c.CheckRange("shininess", o.shininess_max, 1.0, 10000.0);
-  c.CheckRange("max_transparent_layers", o.max_transparent_layers, 1, 32);
-  c.CheckRange("background", o.background_min, 0.0, 1.0);
-  c.CheckRange("background", o.background_max, 0.0, 1.0);
-  if (!o.texture_dir.empty()) {
+void RenderOptions::Declare(OptionTable* t) {
+  t->AddRange("lights", &lights_min, &lights_max, "lights per scene").Range(1, 4);
+  t->Add("area_light_prob", &area_light_prob, "chance a light is a horizontal disc (soft shadows)")
+      .Range(0.0, 1.0);
+  t->AddRange("area_radius_m", &area_radius_min_m, &area_radius_max_m, "disc light radius")
+      .Range(0.0, 2.0);
+  t->AddRange("light_height_m", &light_height_min_m, &light_height_max_m,
+              "light height above the bin floor")
+      .Range(0.1, 20.0);
+  t->Add("light_offset_max_m", &light_offset_max_m,
+         "horizontal light offset from the bin centre, each of x, y")
+      .Range(0.0, 20.0);
+  t->AddRange("intensity", &intensity_min, &intensity_max,
+              "irradiance at 1 m, relative (1 = full scale on white paper)")
+      .Range(0.0, 100.0);
+  t->AddRange("colour_temp_k", &colour_temp_min_k, &colour_temp_max_k,
+              "light colour (blackbody fit)")
+      .Range(1000.0, 40000.0);
+  t->AddRange("ambient", &ambient_min, &ambient_max, "ambient irradiance, relative")
+      .Range(0.0, 10.0);
+  t->Add("hue_jitter_deg", &hue_jitter_deg, "object colour hue shift, +-").Range(0.0, 180.0);
+  t->Add("saturation_jitter", &saturation_jitter, "object saturation x (1 +- j)").Range(0.0, 1.0);
+  t->Add("value_jitter", &value_jitter, "object value (brightness) x (1 +- j)").Range(0.0, 1.0);
+  t->Add("procedural_texture_prob", &procedural_texture_prob,
+         "chance an object gets a procedural texture")
+      .Range(0.0, 1.0);
+  t->Add("bin_texture_prob", &bin_texture_prob, "chance the bin gets a texture").Range(0.0, 1.0);
+  t->Add("table_texture_prob", &table_texture_prob, "chance the table gets a texture")
+      .Range(0.0, 1.0);
+  t->Add("texture_dir", &texture_dir, "folder of .png/.jpg for bin/table (\"\" = none)");
+  t->Add("texture_image_prob", &texture_image_prob,
+         "chance of an image (not a procedural texture) when texture_dir is set")
+      .Range(0.0, 1.0);
+  t->AddRange("exposure_ev", &exposure_min_ev, &exposure_max_ev, "per view, stops")
+      .Range(-10.0, 10.0);
+  t->AddRange("rgb_noise", &rgb_noise_min, &rgb_noise_max, "per view, sigma in sRGB [0, 1] units")
+      .Range(0.0, 1.0);
+  t->AddRange("blur_px", &blur_min_px, &blur_max_px, "per view, Gaussian sigma").Range(0.0, 10.0);
+  t->AddRange("specular", &specular_min, &specular_max, "plain surfaces' specular weight")
+      .Range(0.0, 1.0);
+  t->AddRange("shininess", &shininess_min, &shininess_max, "Blinn-Phong exponent")
+      .Range(1.0, 10000.0);
+  t->Add("metallic_specular", &metallic_specular, "metallic: mirror reflection weight")
+      .Range(0.0, 1.0);
+  t->Add("transparent_transmission", &transparent_transmission,
+         "share of light passing a glass surface")
+      .Range(0.0, 1.0);
+  t->Add("max_transparent_layers", &max_transparent_layers, "surfaces a ray passes before it stops")
+      .Range(1, 32);
+  t->AddRange("background", &background_min, &background_max, "colour where nothing is hit")
+      .Range(0.0, 1.0);
+  t->AfterRead([this](const ConfigMap& c) {
+    if (texture_dir.empty()) return;
     std::error_code ec;
-    if (!fs::is_directory(o.texture_dir, ec)) {
-      c.Fail("texture_dir", "'" + o.texture_dir + "' is not a folder");
+    if (!fs::is_directory(texture_dir, ec)) {
+      c.Fail("texture_dir", "'" + texture_dir + "' is not a folder");
     }
-    if (ImagesIn(o.texture_dir).empty()) {
-      c.Fail("texture_dir", "'" + o.texture_dir + "' holds no .png/.jpg images");
+    if (ImagesIn(texture_dir).empty()) {
+      c.Fail("texture_dir", "'" + texture_dir + "' holds no .png/.jpg images");
     }
-  }
-  o.Check();
-  c.Finish();  // a misspelt key is an error, not a silent default
-  return o;
+  });
 }
 
-void RenderOptions::Write(ConfigWriter* w) const {
-  w->SetRange("lights", lights_min, lights_max);
-  w->Set("area_light_prob", area_light_prob);
-  w->SetRange("area_radius_m", area_radius_min_m, area_radius_max_m);
-  w->SetRange("light_height_m", light_height_min_m, light_height_max_m);
-  w->Set("light_offset_max_m", light_offset_max_m);
-  w->SetRange("intensity", intensity_min, intensity_max);
-  w->SetRange("colour_temp_k", colour_temp_min_k, colour_temp_max_k);
-  w->SetRange("ambient", ambient_min, ambient_max);
-  w->Set("hue_jitter_deg", hue_jitter_deg);
-  w->Set("saturation_jitter", saturation_jitter);
-  w->Set("value_jitter", value_jitter);
-  w->Set("procedural_texture_prob", procedural_texture_prob);
-  w->Set("bin_texture_prob", bin_texture_prob);
-  w->Set("table_texture_prob", table_texture_prob);
-  w->Set("texture_dir", texture_dir);
-  w->Set("texture_image_prob", texture_image_prob);
-  w->SetRange("exposure_ev", exposure_min_ev, exposure_max_ev);
-  w->SetRange("rgb_noise", rgb_noise_min, rgb_noise_max);
-  w->SetRange("blur_px", blur_min_px, blur_max_px);
-  w->SetRange("specular", specular_min, specular_max);
-  w->SetRange("shininess", shininess_min, shininess_max);
-  w->Set("metallic_specular", metallic_specular);
-  w->Set("transparent_transmission", transparent_transmission);
-  w->Set("max_transparent_layers", max_transparent_layers);
-  w->SetRange("background", background_min, background_max);
+RenderOptions RenderOptions::FromConfig(const ConfigMap& c) {
+  return ReadOptions<RenderOptions>(c);
 }
-
-void RenderOptions::Check() const {
-  auto range = [](const char* key, double lo, double hi) {
-    if (!(lo <= hi))
-      throw InputError(std::string("render.") + key + ": range [lo, hi] needs lo <= hi");
-  };
-  range("lights", lights_min, lights_max);
-  if (lights_min < 1 || lights_max > 4) throw InputError("render.lights: must lie in [1, 4]");
-  range("area_radius_m", area_radius_min_m, area_radius_max_m);
-  range("light_height_m", light_height_min_m, light_height_max_m);
-  range("intensity", intensity_min, intensity_max);
-  range("colour_temp_k", colour_temp_min_k, colour_temp_max_k);
-  range("ambient", ambient_min, ambient_max);
-  range("exposure_ev", exposure_min_ev, exposure_max_ev);
-  range("rgb_noise", rgb_noise_min, rgb_noise_max);
-  range("blur_px", blur_min_px, blur_max_px);
-  range("specular", specular_min, specular_max);
-  range("shininess", shininess_min, shininess_max);
-  range("background", background_min, background_max);
-  if (max_transparent_layers < 1) throw InputError("render.max_transparent_layers: must be >= 1");
-}
+void RenderOptions::Write(ConfigWriter* w) const { WriteOptions(*this, w); }
+void RenderOptions::Check() const { CheckOptions(*this, "render"); }
 
 namespace {
 

@@ -21,6 +21,8 @@
 
 namespace bingrasp {
 
+class OptionTable;
+
 // Config section `render:`: lights and domain randomisation ranges. A [lo, hi] range is
 // sampled uniformly; per scene unless marked per view.
 struct RenderOptions {
@@ -51,6 +53,7 @@ struct RenderOptions {
   int max_transparent_layers = 6;                        // surfaces a ray passes before it stops
   double background_min = 0.02, background_max = 0.2;    // colour where nothing is hit
 
+  void Declare(OptionTable* table);  // the one declaration of every key (randomization.cpp)
   static RenderOptions FromConfig(const ConfigMap& config);
   void Write(ConfigWriter* writer) const;
   void Check() const;  // throws InputError naming the key

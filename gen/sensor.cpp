@@ -7,6 +7,7 @@
 
 #include "formats/error.h"
 #include "formats/labels.h"
+#include "formats/options.h"
 #include "formats/random.h"
 #include "gen/render_parallel.h"
 
@@ -16,62 +17,59 @@ namespace {
 constexpr double kDegToRad = M_PI / 180.0;
 constexpr int kBandRows = 16;
 
-struct Field {
-  const char* key;
-  double* value;
-  double lo, hi;
-};
-
-void ReadFields(const ConfigMap& config, const std::string& key, std::vector<Field> fields) {
-  if (!config.Has(key)) return;
-  const ConfigMap map = config.GetMap(key);
-  for (Field& f : fields) {
-    map.Read(f.key, f.value);
-    map.CheckRange(f.key, *f.value, f.lo, f.hi);
-  }
+void DeclareL515(OptionTable* t, L515Params* p) {
+  t->Add("sigma_base_m", &p->sigma_base_m, "axial noise at z = 0").Range(0, 0.05);
+  t->Add("sigma_per_m", &p->sigma_per_m, "axial noise growth per metre of depth").Range(0, 0.05);
+  t->Add("edge_threshold_m", &p->edge_threshold_m, "neighbour depth jump that makes an edge")
+      .Range(1e-4, 1);
+  t->Add("flying_pixel_prob", &p->flying_pixel_prob, "chance an edge pixel mixes both returns")
+      .Range(0, 1);
+  t->Add("grazing_start_deg", &p->grazing_start_deg, "incidence where dropout starts").Range(0, 90);
+  t->Add("dark_albedo", &p->dark_albedo, "linear albedo under which returns get weak").Range(0, 1);
+  t->Add("dark_dropout_prob", &p->dark_dropout_prob, "dropout chance on a black surface")
+      .Range(0, 1);
+  t->Add("specular_dropout_prob", &p->specular_dropout_prob, "dropout chance on metal").Range(0, 1);
+  t->Add("transparent_hole_prob", &p->transparent_hole_prob,
+         "share of transparent pixels with no return")
+      .Range(0, 1);
+  t->Add("quantisation_m", &p->quantisation_m, "depth unit (L515: 4000 units/m)").Range(0, 0.1);
+  t->Add("min_range_m", &p->min_range_m, "datasheet minimum range").Range(0, 100);
+  t->Add("max_range_m", &p->max_range_m, "datasheet maximum range").Range(0, 100);
+  t->Rule(
+      "min_range_m", [p] { return p->min_range_m < p->max_range_m; }, "must be below max_range_m");
 }
 
-void WriteFields(ConfigWriter* w, const std::string& key, const std::vector<Field>& fields) {
-  w->BeginMap(key);
-  for (const Field& f : fields) w->Set(f.key, *f.value);
-  w->EndMap();
+void DeclareD435(OptionTable* t, D435Params* p) {
+  t->Add("baseline_m", &p->baseline_m, "stereo baseline (D435 datasheet)").Range(1e-3, 1);
+  t->Add("focal_px", &p->focal_px, "disparity focal length; 0 = the view's fx").Range(0, 1e5);
+  t->Add("subpixel_sigma_px", &p->subpixel_sigma_px, "disparity noise (Intel tuning paper)")
+      .Range(0, 5);
+  t->Add("disparity_step_px", &p->disparity_step_px, "effective disparity quantisation")
+      .Range(0, 4);
+  t->Add("grazing_start_deg", &p->grazing_start_deg, "matching fails beyond this incidence")
+      .Range(0, 90);
+  t->Add("transparent_hole_prob", &p->transparent_hole_prob,
+         "share of transparent pixels with no depth")
+      .Range(0, 1);
+  t->Add("min_range_m", &p->min_range_m, "min-Z at 640x480 class resolutions").Range(0, 100);
+  t->Add("max_range_m", &p->max_range_m, "maximum range").Range(0, 100);
+  t->Rule(
+      "min_range_m", [p] { return p->min_range_m < p->max_range_m; }, "must be below max_range_m");
 }
 
-std::vector<Field> L515Fields(L515Params* p) {
-  return {{"sigma_base_m", &p->sigma_base_m, 0, 0.05},
-          {"sigma_per_m", &p->sigma_per_m, 0, 0.05},
-          {"edge_threshold_m", &p->edge_threshold_m, 1e-4, 1},
-          {"flying_pixel_prob", &p->flying_pixel_prob, 0, 1},
-          {"grazing_start_deg", &p->grazing_start_deg, 0, 90},
-          {"dark_albedo", &p->dark_albedo, 0, 1},
-          {"dark_dropout_prob", &p->dark_dropout_prob, 0, 1},
-          {"specular_dropout_prob", &p->specular_dropout_prob, 0, 1},
-          {"transparent_hole_prob", &p->transparent_hole_prob, 0, 1},
-          {"quantisation_m", &p->quantisation_m, 0, 0.1},
-          {"min_range_m", &p->min_range_m, 0, 100},
-          {"max_range_m", &p->max_range_m, 0, 100}};
-}
-
-std::vector<Field> D435Fields(D435Params* p) {
-  return {{"baseline_m", &p->baseline_m, 1e-3, 1},
-          {"focal_px", &p->focal_px, 0, 1e5},
-          {"subpixel_sigma_px", &p->subpixel_sigma_px, 0, 5},
-          {"disparity_step_px", &p->disparity_step_px, 0, 4},
-          {"grazing_start_deg", &p->grazing_start_deg, 0, 90},
-          {"transparent_hole_prob", &p->transparent_hole_prob, 0, 1},
-          {"min_range_m", &p->min_range_m, 0, 100},
-          {"max_range_m", &p->max_range_m, 0, 100}};
-}
-
-std::vector<Field> KinectFields(KinectParams* p) {
-  return {{"axial_a_m", &p->axial_a_m, 0, 0.1},
-          {"axial_b_m", &p->axial_b_m, 0, 0.1},
-          {"axial_z0_m", &p->axial_z0_m, 0, 10},
-          {"lateral_a_px", &p->lateral_a_px, 0, 20},
-          {"lateral_b_px", &p->lateral_b_px, 0, 5},
-          {"transparent_hole_prob", &p->transparent_hole_prob, 0, 1},
-          {"min_range_m", &p->min_range_m, 0, 100},
-          {"max_range_m", &p->max_range_m, 0, 100}};
+void DeclareKinect(OptionTable* t, KinectParams* p) {
+  t->Add("axial_a_m", &p->axial_a_m, "Nguyen 2012 axial noise constant").Range(0, 0.1);
+  t->Add("axial_b_m", &p->axial_b_m, "per (z - z0)^2, metres per m^2").Range(0, 0.1);
+  t->Add("axial_z0_m", &p->axial_z0_m, "z0").Range(0, 10);
+  t->Add("lateral_a_px", &p->lateral_a_px, "Nguyen 2012 lateral model").Range(0, 20);
+  t->Add("lateral_b_px", &p->lateral_b_px, "lateral growth with incidence").Range(0, 5);
+  t->Add("transparent_hole_prob", &p->transparent_hole_prob,
+         "structured light rarely decodes glass")
+      .Range(0, 1);
+  t->Add("min_range_m", &p->min_range_m, "near limit used by Nguyen").Range(0, 100);
+  t->Add("max_range_m", &p->max_range_m, "maximum range").Range(0, 100);
+  t->Rule(
+      "min_range_m", [p] { return p->min_range_m < p->max_range_m; }, "must be below max_range_m");
 }
 
 // Transparent pixels: holes in blobs (value noise on a 12 px lattice, keyed per view) so a
@@ -111,42 +109,24 @@ double GrazingDropout(double cos_theta, double start_rad, double cos_start) {
 
 }  // namespace
 
-SensorOptions SensorOptions::FromConfig(const ConfigMap& config) {
-  SensorOptions o;
-  config.Read("profile", &o.profile);
-  ReadFields(config, "l515", L515Fields(&o.l515));
-  ReadFields(config, "d435", D435Fields(&o.d435));
-  ReadFields(config, "kinect", KinectFields(&o.kinect));
-  if (o.profile != "none" && o.profile != "l515" && o.profile != "d435" && o.profile != "kinect") {
-    config.Fail("profile", "expected none, l515, d435 or kinect, got '" + o.profile + "'");
-  }
-  o.Check();
-  config.Finish();  // a misspelt key is an error, not a silent default
-  return o;
+const std::vector<std::string>& SensorProfileNames() {
+  static const std::vector<std::string> names = {"none", "l515", "d435", "kinect"};
+  return names;
 }
 
-void SensorOptions::Write(ConfigWriter* w) const {
-  w->Set("profile", profile);
-  SensorOptions copy = *this;  // the field tables take pointers
-  WriteFields(w, "l515", L515Fields(&copy.l515));
-  WriteFields(w, "d435", D435Fields(&copy.d435));
-  WriteFields(w, "kinect", KinectFields(&copy.kinect));
+void SensorOptions::Declare(OptionTable* t) {
+  t->Add("profile", &profile, "depth sensor model (none: depth == depth_gt)")
+      .Choices(SensorProfileNames());
+  DeclareL515(&t->Section("l515", "Intel RealSense L515 (lidar)"), &l515);
+  DeclareD435(&t->Section("d435", "Intel RealSense D435 (active stereo)"), &d435);
+  DeclareKinect(&t->Section("kinect", "Kinect v1 (Nguyen 2012)"), &kinect);
 }
 
-void SensorOptions::Check() const {
-  if (profile != "none" && profile != "l515" && profile != "d435" && profile != "kinect") {
-    throw InputError("sensor.profile: expected none, l515, d435 or kinect, got '" + profile + "'");
-  }
-  auto range = [](const char* name, double lo, double hi) {
-    if (!(lo >= 0 && lo < hi)) {
-      throw InputError(std::string("sensor.") + name +
-                       ": min_range_m must be >= 0 and below max_range_m");
-    }
-  };
-  range("l515", l515.min_range_m, l515.max_range_m);
-  range("d435", d435.min_range_m, d435.max_range_m);
-  range("kinect", kinect.min_range_m, kinect.max_range_m);
+SensorOptions SensorOptions::FromConfig(const ConfigMap& c) {
+  return ReadOptions<SensorOptions>(c);
 }
+void SensorOptions::Write(ConfigWriter* w) const { WriteOptions(*this, w); }
+void SensorOptions::Check() const { CheckOptions(*this, "sensor"); }
 
 void ApplySensorFaults(const SensorOptions& o, const SensorInputs& in, uint64_t seed,
                        int64_t scene_index, int view_index, int threads, Raster<float>* depth) {

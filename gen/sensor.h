@@ -21,6 +21,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "formats/camera.h"
 #include "formats/config.h"
@@ -65,6 +66,11 @@ struct KinectParams {
   double max_range_m = 4.0;            // metres
 };
 
+class OptionTable;
+
+// The profile names, in one place: none, l515, d435, kinect.
+const std::vector<std::string>& SensorProfileNames();
+
 // Config section `sensor:` { profile: none|l515|d435|kinect, l515: {...}, d435: {...},
 // kinect: {...} } (every profile's block is optional and validated).
 struct SensorOptions {
@@ -73,6 +79,7 @@ struct SensorOptions {
   D435Params d435;
   KinectParams kinect;
 
+  void Declare(OptionTable* table);  // the one declaration of every key (sensor.cpp)
   static SensorOptions FromConfig(const ConfigMap& config);
   void Write(ConfigWriter* writer) const;
   void Check() const;  // throws InputError naming the key

@@ -1,8 +1,10 @@
 // bingrasp-gen: makes a dataset of settled bin scenes (see pipeline/pipeline.h).
 #include <CLI/CLI.hpp>
 
+#include "annotate/annotate.h"
 #include "formats/cli.h"
 #include "formats/error.h"
+#include "formats/options.h"
 #include "pipeline/pipeline.h"
 
 int main(int argc, char** argv) {
@@ -14,9 +16,10 @@ int main(int argc, char** argv) {
         "labels every pixel analytically for suction and finger grasps, and writes one HDF5 "
         "file per scene (DIR/scenes/scene_XXXXXX.h5) plus DIR/dataset.json. Units: metres, "
         "kilograms, seconds. Scene i of seed S is the same in any run, on any number of jobs."};
+    bingrasp::ToolArgs common;
+    bingrasp::AddToolArgs(app, &common);
     int64_t scenes = 0;
-    uint64_t seed = 0;
-    int jobs = 0;
+    std::string seed, jobs;  // checked as config keys (dataset.seed, dataset.jobs)
     app.add_option(
            "--config", command.config_path,
            "generation config (YAML; sections dataset, bin, objects, physics, camera, render, "
@@ -44,15 +47,17 @@ int main(int argc, char** argv) {
                  "write PNGs beside each scene file: <scene>_viewNN_{rgb,depth,instance,suction,"
                  "finger}.png");
     app.add_flag("--profile", command.profile, "print the wall time of each stage at the end");
-    try {
-      app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-      int code = app.exit(e);
-      return code == 0 ? bingrasp::kExitOk : bingrasp::kExitBadInput;
-    }
+    app.footer(
+        "Config keys (--config FILE, or --set SECTION.KEY=VALUE; default  # meaning "
+        "[limits]):\n" +
+        bingrasp::GenConfig::Help() + "annotate:\n" +
+        bingrasp::OptionsHelp<bingrasp::AnnotateOptions>(2));
+    int code = 0;
+    if (!bingrasp::ParseArgs(app, argc, argv, &code)) return code;
     if (*scenes_opt) command.scenes = scenes;
-    if (*seed_opt) command.seed = seed;
-    if (*jobs_opt) command.jobs = jobs;
+    command.sets = common.sets;
+    if (*seed_opt) command.sets.push_back("dataset.seed=" + seed);
+    if (*jobs_opt) command.sets.push_back("dataset.jobs=" + jobs);
     return bingrasp::RunGen(command);
   });
 }

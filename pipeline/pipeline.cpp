@@ -18,6 +18,7 @@
 #include "formats/error.h"
 #include "formats/image_io.h"
 #include "formats/manifest.h"
+#include "formats/options.h"
 #include "formats/scene_io.h"
 
 namespace bingrasp {
@@ -34,34 +35,21 @@ double NowS() {
 }
 }  // namespace
 
-GenOptions GenOptions::FromConfig(const ConfigMap& c) {
-  GenOptions o;
-  c.Read("scenes", &o.scenes);
-  c.Read("seed", &o.seed);
-  c.Read("first_scene", &o.first_scene);
-  c.Read("jobs", &o.jobs);
-  c.Read("deflate_level", &o.deflate_level);
-  c.CheckRange("scenes", static_cast<double>(o.scenes), 0, 1e9);
-  c.CheckRange("first_scene", static_cast<double>(o.first_scene), 0, 1e12);
-  c.CheckRange("jobs", o.jobs, 0, 4096);
-  c.CheckRange("deflate_level", o.deflate_level, 0, 9);
-  c.Finish();
-  return o;
+void GenOptions::Declare(OptionTable* t) {
+  t->Add("scenes", &scenes, "scenes to make (--scenes overrides)").Range(0, 1e9);
+  t->Add("seed", &seed,
+         "dataset seed, 0..2^64-1 (--seed overrides); the same seed gives the same bytes");
+  t->Add("first_scene", &first_scene, "index of the first scene (shards of one dataset)")
+      .Range(0, 1e12);
+  t->Add("jobs", &jobs, "worker threads, 0 = all cores (--jobs overrides)")
+      .Range(0, 4096)
+      .RunLevel();
+  t->Add("deflate_level", &deflate_level, "HDF5 image compression").Range(0, 9);
 }
 
-void GenOptions::Write(ConfigWriter* w) const {
-  w->Set("scenes", scenes);
-  w->Set("seed", static_cast<int64_t>(seed));
-  w->Set("first_scene", first_scene);
-  w->Set("deflate_level", deflate_level);
-}
-
-void GenOptions::Check() const {
-  if (scenes < 0) throw InputError("dataset.scenes must be >= 0, got " + std::to_string(scenes));
-  if (first_scene < 0) throw InputError("dataset.first_scene must be >= 0");
-  if (jobs < 0) throw InputError("dataset.jobs must be >= 0 (0 = all cores)");
-  if (deflate_level < 0 || deflate_level > 9) throw InputError("dataset.deflate_level: 0..9");
-}
+GenOptions GenOptions::FromConfig(const ConfigMap& c) { return ReadOptions<GenOptions>(c); }
+void GenOptions::Write(ConfigWriter* w) const { WriteOptions(*this, w); }
+void GenOptions::Check() const { CheckOptions(*this, "dataset"); }
 
 GenConfig GenConfig::FromConfig(const ConfigMap& root) {
   GenConfig config;
@@ -85,11 +73,21 @@ GenConfig GenConfig::FromConfig(const ConfigMap& root) {
   return config;
 }
 
+std::string GenConfig::Help() {
+  return "dataset:\n" + OptionsHelp<GenOptions>(2) + "bin:\n" + OptionsHelp<BinOptions>(2) +
+         "objects:\n" + OptionsHelp<ObjectSamplingOptions>(2) + "physics:\n" +
+         OptionsHelp<PhysicsOptions>(2) + "camera:\n" + OptionsHelp<CameraOptions>(2) +
+         "render:\n" + OptionsHelp<RenderOptions>(2) + "sensor:\n" + OptionsHelp<SensorOptions>(2);
+}
+
 void GenConfig::Check() const {
   dataset.Check();
   bin.Check();
   objects.Check();
   physics.Check();
+  camera.Check();
+  render.Check();
+  sensor.Check();
 }
 
 namespace {
@@ -211,7 +209,14 @@ int RunGen(const GenCommand& command) {
   // Everything that can be wrong with the input fails here, before any simulation.
   GenContext context;
   double t0 = NowS();
-  context.config = GenConfig::FromConfig(ConfigMap::LoadFile(config_path));
+  ConfigMap config_root = ConfigMap::LoadFile(config_path);
+  if (config_root.Empty()) {
+    throw InputError(config_path +
+                     ": the config is empty (no sections); omit --config for the defaults of "
+                     "samples/gen.yaml, or give at least one section such as 'dataset: {}'");
+  }
+  for (const std::string& set : command.sets) config_root.Override(set);
+  context.config = GenConfig::FromConfig(config_root);
   if (command.scenes) context.config.dataset.scenes = *command.scenes;
   if (command.seed) context.config.dataset.seed = *command.seed;
   if (command.jobs) context.config.dataset.jobs = *command.jobs;

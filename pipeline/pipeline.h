@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "annotate/annotate.h"
 #include "annotate/gripper.h"
@@ -28,6 +29,7 @@ struct GenOptions {
   int jobs = 0;              // worker threads, 0 = all cores (not part of the output)
   int deflate_level = 4;     // HDF5 deflate level of images, 0..9
 
+  void Declare(OptionTable* table);
   static GenOptions FromConfig(const ConfigMap& config);
   void Write(ConfigWriter* writer) const;
   void Check() const;
@@ -49,6 +51,7 @@ struct GenConfig {
   static GenConfig FromConfig(const ConfigMap& root);
   void Check() const;
   std::string ResolvedYaml() const;  // the full resolved config, written into every output
+  static std::string Help();         // every key of the sections above: default, doc, limits
 };
 
 // What the command line asks for (gen_main.cpp parses it; tests fill it directly).
@@ -60,6 +63,7 @@ struct GenCommand {
   std::optional<int64_t> scenes;  // overrides dataset.scenes
   std::optional<uint64_t> seed;   // overrides dataset.seed
   std::optional<int> jobs;        // overrides dataset.jobs
+  std::vector<std::string> sets;  // --set KEY=VALUE overrides of config keys, in order
   bool overwrite = false;         // allow a non-empty out_dir (its old scene files are replaced)
   bool preview = false;           // preview PNGs beside each scene file
   bool profile = false;           // per-stage times on stderr at the end

@@ -76,6 +76,11 @@ std::vector<Target> ParseTargets(const std::string& label, const LabelMeOptions&
         throw InputError(where + ": label '" + label + "': '" + item +
                          "' needs an angle in degrees, e.g. finger_angle_-45");
       }
+      // A grasp angle is defined modulo 180 deg: beyond one turn it is a typo, not an angle.
+      if (d < -180.0 || d > 180.0) {
+        throw InputError(where + ": label '" + label + "': '" + item +
+                         "': expected an angle in [-180, 180] degrees");
+      }
       t.bin = AngleBinOfRad(d * kPi / 180.0);
     } else if (item.rfind("finger_", 0) == 0 && ParseClass(item.substr(7), &t.value)) {
       t.map = Target::kFinger;

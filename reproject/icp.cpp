@@ -12,6 +12,7 @@
 
 #include "formats/config.h"
 #include "formats/error.h"
+#include "formats/options.h"
 
 namespace bingrasp {
 
@@ -109,47 +110,25 @@ pcl::PointCloud<pcl::PointNormal>::Ptr ToPcl(const std::vector<OrientedPoint>& p
 
 }  // namespace
 
-IcpOptions IcpOptions::FromConfig(const ConfigMap& config) {
-  IcpOptions o;
-  config.Read("voxel_sizes_m", &o.voxel_sizes_m);
-  config.Read("max_iterations", &o.max_iterations);
-  config.Read("correspondence_factor", &o.correspondence_factor);
-  double max_correction_mm = o.max_correction_m * 1000;
-  config.Read("max_correction_mm", &max_correction_mm);
-  o.max_correction_m = max_correction_mm / 1000;
-  config.Read("max_correction_deg", &o.max_correction_deg);
-  config.Read("min_points", &o.min_points);
-  config.Read("max_depth_m", &o.max_depth_m);
-  for (double v : o.voxel_sizes_m) config.CheckRange("voxel_sizes_m", v, 1e-4, 1.0);
-  config.CheckRange("max_iterations", o.max_iterations, 1, 1000);
-  config.CheckPositive("correspondence_factor", o.correspondence_factor);
-  config.CheckPositive("max_correction_mm", max_correction_mm);
-  config.CheckPositive("max_correction_deg", o.max_correction_deg);
-  config.Finish();
-  return o;
+void IcpOptions::Declare(OptionTable* t) {
+  t->Add("voxel_sizes_m", &voxel_sizes_m, "voxel sizes of the coarse-to-fine levels, largest first")
+      .Range(1e-4, 1.0)
+      .MinSize(1);
+  t->Add("max_iterations", &max_iterations, "ICP iterations per level").Range(1, 1000);
+  t->Add("correspondence_factor", &correspondence_factor,
+         "max correspondence distance = factor x voxel size")
+      .Above(0.0);
+  t->Add("max_correction_m", &max_correction_m,
+         "larger translation corrections are rejected (the given pose is kept)")
+      .Above(0.0);
+  t->Add("max_correction_deg", &max_correction_deg, "idem, rotation").Above(0.0);
+  t->Add("min_points", &min_points, "fewer points on a level: ICP is not attempted").Range(0, 1e9);
+  t->Add("max_depth_m", &max_depth_m, "points farther are dropped; 0 = keep all").Range(0, 1e3);
 }
 
-void IcpOptions::Write(ConfigWriter* w) const {
-  w->Set("voxel_sizes_m", voxel_sizes_m);
-  w->Set("max_iterations", max_iterations);
-  w->Set("correspondence_factor", correspondence_factor);
-  w->Set("max_correction_mm", max_correction_m * 1000);
-  w->Set("max_correction_deg", max_correction_deg);
-  w->Set("min_points", min_points);
-  w->Set("max_depth_m", max_depth_m);
-}
-
-void IcpOptions::Check() const {
-  if (voxel_sizes_m.empty()) throw InputError("icp: voxel_sizes_m needs at least one level");
-  for (double v : voxel_sizes_m) {
-    if (!(v >= 1e-4 && v <= 1.0)) throw InputError("icp: voxel sizes must lie in [0.0001, 1] m");
-  }
-  if (max_iterations < 1) throw InputError("icp: max_iterations must be >= 1");
-  if (!(correspondence_factor > 0)) throw InputError("icp: correspondence_factor must be > 0");
-  if (!(max_correction_m > 0) || !(max_correction_deg > 0)) {
-    throw InputError("icp: the correction bounds must be > 0");
-  }
-}
+IcpOptions IcpOptions::FromConfig(const ConfigMap& c) { return ReadOptions<IcpOptions>(c); }
+void IcpOptions::Write(ConfigWriter* w) const { WriteOptions(*this, w); }
+void IcpOptions::Check() const { CheckOptions(*this, "icp"); }
 
 IcpResult RefinePose(const DepthView& labelled, const DepthView& target,
                      const Eigen::Matrix4d& initial, const IcpOptions& options) {

@@ -19,6 +19,7 @@ struct IcpOptions {
   int min_points = 200;                // fewer points on a level: ICP is not attempted
   double max_depth_m = 0.0;            // points farther are dropped; 0 = keep all
 
+  void Declare(OptionTable* table);  // the one declaration of every key (icp.cpp)
   static IcpOptions FromConfig(const ConfigMap& config);  // strict
   void Write(ConfigWriter* writer) const;
   void Check() const;  // throws InputError

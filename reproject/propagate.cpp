@@ -8,6 +8,7 @@
 #include "formats/config.h"
 #include "formats/error.h"
 #include "formats/labels.h"
+#include "formats/options.h"
 
 namespace bingrasp {
 
@@ -102,60 +103,31 @@ double PropagationOptions::Tau(double z_m) const {
   return std::max(tau_min_m, tau_a_per_m * z_m * z_m + tau_b * z_m + tau_c_m);
 }
 
-PropagationOptions PropagationOptions::FromConfig(const ConfigMap& config) {
-  PropagationOptions o;
-  config.Read("tau_a_per_m", &o.tau_a_per_m);
-  config.Read("tau_b", &o.tau_b);
-  config.Read("tau_c_m", &o.tau_c_m);
-  config.Read("tau_min_m", &o.tau_min_m);
-  std::string missing = "ignore";
-  config.Read("missing_depth", &missing);
-  if (missing == "ignore") {
-    o.splat_missing_depth = false;
-  } else if (missing == "splat") {
-    o.splat_missing_depth = true;
-  } else {
-    config.Fail("missing_depth", "expected ignore or splat");
-  }
-  config.Read("search_2x2", &o.search_2x2);
-  config.Read("max_normal_angle_deg", &o.max_normal_angle_deg);
-  config.Read("normal_step_px", &o.normal_step_px);
-  config.CheckRange("normal_step_px", o.normal_step_px, 0, 64);
-  config.CheckRange("max_normal_angle_deg", o.max_normal_angle_deg, 0, 180);
-  config.CheckRange("tau_a_per_m", o.tau_a_per_m, 0, 1);
-  config.CheckRange("tau_b", o.tau_b, 0, 1);
-  config.CheckRange("tau_c_m", o.tau_c_m, 0, 1);
-  config.CheckRange("tau_min_m", o.tau_min_m, 0, 1);
-  config.Finish();
-  return o;
+void PropagationOptions::Declare(OptionTable* t) {
+  t->Add("tau_a_per_m", &tau_a_per_m, "depth tolerance tau(z) = a z^2 + b z + c: a").Range(0, 1);
+  t->Add("tau_b", &tau_b, "b (dimensionless)").Range(0, 1);
+  t->Add("tau_c_m", &tau_c_m, "c").Range(0, 1);
+  t->Add("tau_min_m", &tau_min_m, "lower bound of tau").Range(0, 1);
+  t->AddEnum("missing_depth", &splat_missing_depth, {{"ignore", false}, {"splat", true}},
+             "target pixels without depth: ignore (255) or splat (forward z-buffer fill)");
+  t->Add("search_2x2", &search_2x2,
+         "choose the nearest agreeing pixel of the 2x2 around the projection (else the nearest)");
+  t->Add("max_normal_angle_deg", &max_normal_angle_deg,
+         "a labelled pixel whose normal differs more is another surface; 0 = no normal test")
+      .Range(0, 180);
+  t->Add("normal_step_px", &normal_step_px,
+         "normals from depth neighbours this far away; 0 = auto (about tau of surface)")
+      .Range(0, 64);
+  t->Rule(
+      "tau_min_m", [this] { return Tau(0.1) > 0; },
+      "tau(z) must be positive (set tau_min_m or tau_c_m > 0)");
 }
 
-void PropagationOptions::Write(ConfigWriter* w) const {
-  w->Set("tau_a_per_m", tau_a_per_m);
-  w->Set("tau_b", tau_b);
-  w->Set("tau_c_m", tau_c_m);
-  w->Set("tau_min_m", tau_min_m);
-  w->Set("missing_depth", splat_missing_depth ? "splat" : "ignore");
-  w->Set("search_2x2", search_2x2);
-  w->Set("max_normal_angle_deg", max_normal_angle_deg);
-  w->Set("normal_step_px", normal_step_px);
+PropagationOptions PropagationOptions::FromConfig(const ConfigMap& c) {
+  return ReadOptions<PropagationOptions>(c);
 }
-
-void PropagationOptions::Check() const {
-  auto bad = [](double v) { return !(v >= 0 && v <= 1); };
-  if (bad(tau_a_per_m) || bad(tau_b) || bad(tau_c_m) || bad(tau_min_m)) {
-    throw InputError("depth tolerance: tau coefficients must lie in [0, 1] (metres)");
-  }
-  if (!(Tau(0.1) > 0)) {
-    throw InputError("depth tolerance: tau(z) must be positive (set tau_min_m or tau_c_m > 0)");
-  }
-  if (normal_step_px < 0 || normal_step_px > 64) {
-    throw InputError("normal_step_px must lie in [0, 64] (0 = auto)");
-  }
-  if (!(max_normal_angle_deg >= 0 && max_normal_angle_deg <= 180)) {
-    throw InputError("max_normal_angle_deg must lie in [0, 180]");
-  }
-}
+void PropagationOptions::Write(ConfigWriter* w) const { WriteOptions(*this, w); }
+void PropagationOptions::Check() const { CheckOptions(*this, "propagation"); }
 
 Eigen::Matrix4d InverseRigid(const Eigen::Matrix4d& m) {
   Eigen::Matrix4d inv = Eigen::Matrix4d::Identity();

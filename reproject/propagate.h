@@ -14,6 +14,7 @@ namespace bingrasp {
 
 class ConfigMap;
 class ConfigWriter;
+class OptionTable;
 
 struct PropagationOptions {
   // Depth agreement tolerance tau(z) = a z^2 + b z + c (z in metres), at least tau_min_m;
@@ -38,6 +39,7 @@ struct PropagationOptions {
   int normal_step_px = 0;
 
   double Tau(double z_m) const;
+  void Declare(OptionTable* table);  // the one declaration of every key (propagate.cpp)
   static PropagationOptions FromConfig(const ConfigMap& config);  // strict
   void Write(ConfigWriter* writer) const;
   void Check() const;  // throws InputError

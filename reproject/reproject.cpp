@@ -19,6 +19,7 @@
 #include "formats/config.h"
 #include "formats/error.h"
 #include "formats/image_io.h"
+#include "formats/options.h"
 #include "formats/scene_io.h"
 #include "reproject/capture.h"
 #include "reproject/hand_label.h"
@@ -79,34 +80,35 @@ nlohmann::json StatsJson(const PropagationStats& s) {
 
 }  // namespace
 
-void ReprojectOptions::ReadConfig(const ConfigMap& config) {
-  if (config.Has("propagation"))
-    propagation = PropagationOptions::FromConfig(config.GetMap("propagation"));
-  if (config.Has("icp")) icp_options = IcpOptions::FromConfig(config.GetMap("icp"));
-  config.Finish();
+void ReprojectOptions::Declare(OptionTable* t) {
+  t->Add("capture", &capture_dir, "capture folder (--capture wins)");
+  t->Add("labelled_frame", &labelled_frame, "labelled frame name (\"\" = the LabelMe imagePath)");
+  t->Add("depth_scale", &depth_scale,
+         "stored depth units per metre (1000 = mm, 4000 = L515); 0 = the capture's");
+  t->Rule(
+      "depth_scale",
+      [this] { return depth_scale == 0 || (depth_scale >= 1 && depth_scale <= 1e6); },
+      "expected 0 (the capture's) or a scale in [1, 1e6] units per metre");
+  t->Add("icp_enabled", &icp, "refine each relative pose with ICP (--icp)");
+  t->Add("jobs", &jobs, "worker threads, 0 = all cores").Range(0, 4096).RunLevel();
+  propagation.Declare(&t->Section("propagation", "label transfer and depth test"));
+  icp_options.Declare(&t->Section("icp", "pose refinement"));
 }
 
-void ReprojectOptions::Write(ConfigWriter* w) const {
-  w->Set("capture", capture_dir);
-  w->Set("labelled_frame", labelled_frame);
-  w->Set("depth_scale", depth_scale);
-  w->Set("icp_enabled", icp);
-  w->BeginMap("propagation");
-  propagation.Write(w);
-  w->EndMap();
-  w->BeginMap("icp");
-  icp_options.Write(w);
-  w->EndMap();
+void ReprojectOptions::ReadConfig(const ConfigMap& config) {
+  OptionTable table;
+  Declare(&table);
+  table.Read(config);
 }
+
+void ReprojectOptions::Write(ConfigWriter* w) const { WriteOptions(*this, w); }
 
 void ReprojectOptions::Check() const {
   if (capture_dir.empty()) throw InputError("--capture DIR is required");
   if (label_specs.empty())
     throw InputError("--label FILE is required (LabelMe JSON or label PNGs)");
   if (out_dir.empty() && write_images) throw InputError("--out DIR is required");
-  if (depth_scale < 0) throw InputError("--depth-scale must be > 0 (stored units per metre)");
-  propagation.Check();
-  if (icp) icp_options.Check();
+  CheckOptions(*this, "");
 }
 
 ReprojectReport RunReproject(const ReprojectOptions& options) {

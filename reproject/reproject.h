@@ -28,7 +28,8 @@ struct ReprojectOptions {
   PropagationOptions propagation;
   IcpOptions icp_options;
 
-  // Reads the `propagation:` and `icp:` sections of a config file (strict).
+  void Declare(OptionTable* table);  // the config keys (reproject.cpp)
+  // Reads a config file (strict): the keys above, `propagation:` and `icp:`.
   void ReadConfig(const ConfigMap& config);
   void Write(ConfigWriter* writer) const;
   void Check() const;  // throws InputError

@@ -5,6 +5,7 @@
 #include "formats/cli.h"
 #include "formats/config.h"
 #include "formats/error.h"
+#include "formats/options.h"
 #include "reproject/reproject.h"
 
 namespace {
@@ -12,10 +13,11 @@ namespace {
 int RunReprojectTool(int argc, char** argv) {
   using namespace bingrasp;
   ReprojectOptions o;
-  std::string config_file, missing_depth = "ignore";
-  double tau_min_mm = o.propagation.tau_min_m * 1000;
-  double icp_max_mm = o.icp_options.max_correction_m * 1000;
-  double icp_max_deg = o.icp_options.max_correction_deg;
+  ToolArgs common;
+  std::string config_file;
+  // Options that are config keys go through the config table (strict, the same checks as
+  // --config and --set): missing_depth, tau_min_m, icp.max_correction_*, depth_scale, jobs.
+  std::string missing_depth, tau_min_m, icp_max_m, icp_max_deg, depth_scale, jobs;
   bool quiet = false;
 
   CLI::App app{
@@ -23,9 +25,10 @@ int RunReprojectTool(int argc, char** argv) {
       "warping through measured depth, with a depth test tau(z) = 0.0055 z^2 + 0.0005 z + "
       "0.003 m (>= 5 mm). Writes per frame <name>.suction.png / .finger.png (raw classes 0 "
       "background, 1 success, 2 failure, 255 ignore), .palette.png, .finger_angles.png (16-bit "
-      "bin mask), .overlay.png, plus report.json and config.yaml. Exit codes: 0 ok, 1 work "
-      "failure, 2 bad input.",
+      "bin mask), .overlay.png, plus report.json and config.yaml (accepted back by --config). "
+      "Exit codes: 0 ok, 1 work failure, 2 bad input.",
       "bingrasp-reproject"};
+  AddToolArgs(app, &common);
   app.add_option("--capture", o.capture_dir,
                  "capture folder: capture.yaml, or the 7-Scenes layout (frame-XXXXXX.color.png/"
                  ".depth.png/.pose.txt + camera-intrinsics.txt) without one")
@@ -44,40 +47,51 @@ int RunReprojectTool(int argc, char** argv) {
   app.add_option("--report", o.report_path, "report JSON path (default OUT/report.json)");
   app.add_option("--hdf5", o.hdf5_path,
                  "also write all frames and labels as one HDF5 scene file (synthetic layout)");
-  app.add_option("--depth-scale", o.depth_scale,
-                 "stored depth units per metre (1000 = mm, 4000 = L515); default: the capture's")
-      ->check(CLI::PositiveNumber);
+  app.add_option("--depth-scale", depth_scale,
+                 "stored depth units per metre (1000 = mm, 4000 = L515), in [1, 1e6]; default: "
+                 "the capture's (= --set depth_scale=S)");
   app.add_option("--missing-depth", missing_depth,
-                 "target pixels without depth: ignore (255) or splat (forward z-buffer fill)")
-      ->check(CLI::IsMember({"ignore", "splat"}))
-      ->capture_default_str();
-  app.add_option("--tau-min-mm", tau_min_mm, "lower bound of the depth tolerance, mm")
-      ->capture_default_str();
-  app.add_option("--icp-max-correction-mm", icp_max_mm,
-                 "ICP corrections beyond this translation are rejected, mm")
-      ->capture_default_str();
+                 "target pixels without depth: ignore (255, default) or splat (forward z-buffer "
+                 "fill) (= --set propagation.missing_depth=M)");
+  app.add_option("--tau-min-m", tau_min_m,
+                 "lower bound of the depth tolerance, metres; default 0.005 "
+                 "(= --set propagation.tau_min_m=T)");
+  app.add_option("--icp-max-correction-m", icp_max_m,
+                 "ICP corrections beyond this translation are rejected, metres; default 0.01 "
+                 "(= --set icp.max_correction_m=D)");
   app.add_option("--icp-max-correction-deg", icp_max_deg,
-                 "ICP corrections beyond this rotation are rejected, degrees")
-      ->capture_default_str();
-  app.add_option("--config", config_file,
-                 "YAML with propagation: (tau_a_per_m, tau_b, tau_c_m, tau_min_m, missing_depth, "
-                 "search_2x2) and icp: (voxel_sizes_m, max_iterations, correspondence_factor, "
-                 "max_correction_mm, max_correction_deg, min_points, max_depth_m) sections; "
-                 "command-line options win");
+                 "ICP corrections beyond this rotation are rejected, degrees; default 2 "
+                 "(= --set icp.max_correction_deg=A)");
+  app.add_option(
+      "--config", config_file,
+      "YAML config: depth_scale, labelled_frame, icp_enabled, propagation: (tau_a_per_m, "
+      "tau_b, tau_c_m, tau_min_m, missing_depth, search_2x2, max_normal_angle_deg, "
+      "normal_step_px) and icp: (voxel_sizes_m, max_iterations, correspondence_factor, "
+      "max_correction_m, max_correction_deg, min_points, max_depth_m); a written "
+      "config.yaml is accepted back; command-line options win");
   app.add_flag("--overwrite", o.overwrite, "replace an existing non-empty --out folder");
-  app.add_option("--jobs", o.jobs, "worker threads (0 = all cores)")->capture_default_str();
+  app.add_option("--jobs", jobs, "worker threads (0 = all cores, default)");
   app.add_flag("--quiet", quiet, "no table on stdout");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? kExitOk : kExitBadInput;
-  }
-  if (!config_file.empty()) o.ReadConfig(ConfigMap::LoadFile(config_file));
-  if (app.count("--missing-depth")) o.propagation.splat_missing_depth = missing_depth == "splat";
-  if (app.count("--tau-min-mm")) o.propagation.tau_min_m = tau_min_mm / 1000;
-  if (app.count("--icp-max-correction-mm")) o.icp_options.max_correction_m = icp_max_mm / 1000;
-  if (app.count("--icp-max-correction-deg")) o.icp_options.max_correction_deg = icp_max_deg;
+  app.footer("Config keys (--config FILE, or --set KEY=VALUE; default  # meaning [limits]):\n" +
+             OptionsHelp<ReprojectOptions>(2));
+  int rc = 0;
+  if (!ParseArgs(app, argc, argv, &rc)) return rc;
+  // The command line's values, kept over the config file's.
+  const ReprojectOptions from_cli = o;
+  ConfigMap root = config_file.empty() ? ConfigMap::LoadString("", "(defaults)")
+                                       : ConfigMap::LoadFile(config_file);
+  std::vector<std::string> sets = common.sets;
+  if (!depth_scale.empty()) sets.push_back("depth_scale=" + depth_scale);
+  if (!missing_depth.empty()) sets.push_back("propagation.missing_depth=" + missing_depth);
+  if (!tau_min_m.empty()) sets.push_back("propagation.tau_min_m=" + tau_min_m);
+  if (!icp_max_m.empty()) sets.push_back("icp.max_correction_m=" + icp_max_m);
+  if (!icp_max_deg.empty()) sets.push_back("icp.max_correction_deg=" + icp_max_deg);
+  if (!jobs.empty()) sets.push_back("jobs=" + jobs);
+  for (const std::string& set : sets) root.Override(set);
+  o.ReadConfig(root);
+  o.capture_dir = from_cli.capture_dir;
+  if (app.count("--labelled-frame")) o.labelled_frame = from_cli.labelled_frame;
+  if (from_cli.icp) o.icp = true;
 
   const ReprojectReport report = RunReproject(o);
   for (const std::string& w : report.warnings) {

@@ -122,3 +122,20 @@ sensor:                          # faults on `depth` (depth_gt stays exact); see
     transparent_hole_prob: 0.8
     min_range_m: 0.4
     max_range_m: 4.0
+
+annotate:                        # analytic labels (annotate/annotate.h); bingrasp-annotate re-labels
+  stride: 1                      # label every stride-th pixel; the others copy their block's
+  refine_step: 2                 # evaluate every 2nd pixel first, then exactly where corners disagree
+  approach: camera_axis          # camera_axis | world_down: reference axis of the approach
+  region_edge_distance_m: 0.05   # labels/region: edge this close to a wall ...
+  region_corner_distance_m: 0.08 # ... corner this close to two walls
+  suction: true                  # write suction labels
+  finger: true                   # write finger labels
+  smooth_normals: true           # vertex normals where they agree with the face ...
+  smooth_normal_max_deg: 30      # ... within this angle
+  invalid_depth: keep            # keep | ignore: labels of object pixels without sensor depth
+  finger_label:                  # the finger labeller's discretisation
+    cell_m: 0.001                # height-map cell
+    level_quantum_m: 0.001       # tip levels rounded to this
+    world_down_angle_step_deg: 3 # rotated-grid spacing for approach: world_down
+    max_grid_cells: 2048         # per side; a coarser cell beyond it

@@ -558,8 +558,11 @@ int main(int argc, char** argv) {
     app.add_option("--example-scene", example_scene,
                    "Instead, write a small synthetic scene file (.h5) from OUT/objects.yaml, to "
                    "try bingrasp-inspect and HDF5 readers without running bingrasp-gen");
+    ToolArgs common;
+    AddToolArgs(app, &common);
     int rc = 0;
     if (!ParseArgs(app, argc, argv, &rc)) return rc;
+    CheckSetPrefixes(common.sets, {}, "bingrasp-make-samples reads no config keys");
     if (!example_scene.empty()) {
       WriteExampleScene((fs::path(out) / "objects.yaml").string(), example_scene);
       return kExitOk;

@@ -147,7 +147,7 @@ test_reproject() {
   local label="$repo/samples/labelme/7scenes-chess-frame-000150.json"
   expect_exit 0 "reproject --help" "$rep" --help
   expect_in "(1000 = mm, 4000 = L515)" "reproject --help gives depth units"
-  expect_in "--tau-min-mm" "reproject --help lists the tolerance option"
+  expect_in "--tau-min-m" "reproject --help lists the tolerance option (SI: metres)"
   expect_exit 2 "reproject with an unknown option" "$rep" --bogus
   expect_exit 2 "reproject of a missing capture" "$rep" --capture "$tmp/nope" --label "$label" --out "$tmp/r0"
   expect_in "nope" "missing capture: the message names it"
@@ -273,9 +273,89 @@ PY
   unset BINGRASP_CACHE_DIR
 }
 
+# ------------------------------------------------- options: one CLI path, --set, --version (formats)
+test_options() {
+  local gen="$bin/bingrasp-gen" ann="$bin/bingrasp-annotate" cfg="$repo/tests/gen-small.yaml"
+  local tool first
+  for tool in gen annotate reproject inspect make-samples; do
+    expect_exit 0 "$tool --version" "$bin/bingrasp-$tool" --version
+    expect_in "bingrasp " "$tool --version names the version"
+    expect_exit 2 "$tool with an unknown option" "$bin/bingrasp-$tool" --bogus
+    expect_in "bingrasp-$tool: error: " "$tool: usage errors look the same in every tool"
+    if [ "$(wc -l <<<"$out")" -eq 1 ]; then pass "$tool: a usage error is one line"; else fail "$tool: a usage error is one line" "$out"; fi
+    expect_exit 0 "$tool --help" "$bin/bingrasp-$tool" --help
+    expect_in "--set" "$tool --help lists --set"
+  done
+  expect_exit 2 "inspect --set has no keys to set" "$bin/bingrasp-inspect" --set a.b=1 "$tmp/x.h5"
+  expect_in "--set a.b=1: unknown key" "inspect --set: the message names the override"
+
+  export BINGRASP_CACHE_DIR="$tmp/opt/cache"
+  # #16 item 11: seeds outside 0..2^64-1, negative jobs, empty configs, quoted numbers.
+  expect_exit 2 "gen --seed -1" "$gen" --config "$cfg" --out "$tmp/opt/s1" --seed -1
+  expect_in "dataset.seed" "gen --seed -1: the message names the key"
+  expect_exit 2 "gen --seed 99999999999999999999999" "$gen" --config "$cfg" --out "$tmp/opt/s2" --seed 99999999999999999999999
+  expect_exit 2 "gen --jobs -1" "$gen" --config "$cfg" --out "$tmp/opt/s3" --jobs -1
+  expect_in "dataset.jobs" "gen --jobs -1: the message names the key"
+  printf '# nothing but a comment\n' >"$tmp/opt-empty.yaml"
+  expect_exit 2 "gen with a comment-only --config" "$gen" --config "$tmp/opt-empty.yaml" --out "$tmp/opt/s4"
+  expect_in "opt-empty.yaml: the config is empty" "empty config: the message names the file"
+  sed 's/views: 2/views: "2"/' "$cfg" >"$tmp/opt-quoted.yaml"
+  expect_exit 2 "gen with a quoted number" "$gen" --config "$tmp/opt-quoted.yaml" --out "$tmp/opt/s5"
+  expect_in "camera.views': expected an integer, got the quoted text" "quoted number: the message says why"
+  expect_exit 2 "gen --set of an unknown key" "$gen" --config "$cfg" --out "$tmp/opt/s6" --set camera.viewz=1
+  expect_in "--set camera.viewz=1: unknown key 'camera.viewz'" "gen --set: an unknown key is named"
+  expect_exit 2 "gen --set of a bad value" "$gen" --config "$cfg" --out "$tmp/opt/s7" --set annotate.stride=0
+  expect_in "--set annotate.stride=0: key 'annotate.stride'" "gen --set: a bad value is named"
+  if [ ! -e "$tmp/opt/s7/dataset.json" ]; then pass "a bad --set leaves no dataset"; else fail "a bad --set left a dataset"; fi
+
+  # The largest seed is recorded as itself; the resolved config, fed back, makes the same bytes.
+  expect_exit 0 "gen --seed 18446744073709551615 --set annotate.stride=2" \
+    "$gen" --config "$cfg" --out "$tmp/opt/a" --seed 18446744073709551615 --set annotate.stride=2 --set camera.views=1 --jobs 2
+  first="$tmp/opt/a/scenes/scene_000000.h5"
+  if [ -x /usr/bin/python3 ] && /usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["config"], end="")' \
+    "$tmp/opt/a/dataset.json" >"$tmp/opt-resolved.yaml"; then
+    if grep -q '^  seed: 18446744073709551615$' "$tmp/opt-resolved.yaml" && grep -q '^  stride: 2$' "$tmp/opt-resolved.yaml"; then
+      pass "the resolved config records the seed and the --set"
+    else
+      fail "the resolved config records the seed and the --set" "$(cat "$tmp/opt-resolved.yaml")"
+    fi
+    expect_exit 0 "gen from the resolved config" "$gen" --config "$tmp/opt-resolved.yaml" --out "$tmp/opt/b" --jobs 1
+    if cmp -s "$first" "$tmp/opt/b/scenes/scene_000000.h5"; then pass "the resolved config gives byte-identical scene files"; else fail "the resolved config gave other bytes"; fi
+  else
+    fail "python3 is needed to read dataset.json here (json module of the standard library)"
+  fi
+  # bingrasp-annotate records what made its labels: config and labels/ attributes.
+  expect_exit 0 "annotate --stride 1 with the 15 mm cup" "$ann" "$tmp/opt/b" --stride 1 --gripper "$repo/samples/gripper-15mm-cup.yaml"
+  expect_exit 0 "inspect the re-labelled scene" "$bin/bingrasp-inspect" "$tmp/opt/b/scenes/scene_000000.h5"
+  expect_in "    stride: 1" "annotate --stride is recorded in the scene's config"
+  if python_h5py; then
+    if /usr/bin/python3 - "$tmp/opt/b/scenes/scene_000000.h5" <<'PY'
+import sys, hashlib, h5py
+f = h5py.File(sys.argv[1], "r")
+a = f["views/000/labels"].attrs
+g = a["gripper"]
+g = g.decode() if isinstance(g, bytes) else g
+assert "name: rec-gripper-15mm-cup" in g, g
+assert "cup_radius_m: 0.015" in g
+assert a["gripper_sha256"] == hashlib.sha256(g.encode()).hexdigest()
+ann = a["annotate"]
+assert "stride: 1" in (ann.decode() if isinstance(ann, bytes) else ann)
+PY
+    then pass "labels/ records the gripper (YAML + sha256) and the annotate options"; else fail "labels/ provenance attributes"; fi
+  else
+    echo "skip labels/ attribute check: python3 with h5py and numpy not found"
+  fi
+  expect_exit 2 "annotate --set of a key it does not take" "$ann" "$tmp/opt/b" --set camera.views=3
+  expect_in "--set camera.views=3: unknown key" "annotate --set: a foreign key is named"
+  expect_exit 2 "annotate --set gripper key out of range" "$ann" "$tmp/opt/b" --set gripper.suction.ring_points=3
+  expect_in "--set gripper.suction.ring_points=3" "annotate --set gripper.*: the override is named"
+  unset BINGRASP_CACHE_DIR
+}
+
 test_inspect
 test_reproject
 test_gen_annotate
+test_options
 
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]
