@@ -8,6 +8,8 @@
 
 #include "formats/config.h"
 #include "formats/error.h"
+#include "formats/manifest.h"
+#include "formats/test_util.h"
 
 namespace bingrasp {
 namespace {
@@ -180,6 +182,17 @@ TEST(OptionTable, TextMustBeUtf8) {
   const std::string e = ErrorOf([] { Parse("name: caf\xe9\n"); });
   EXPECT_NE(e.find("key 'name': the text is not valid UTF-8"), std::string::npos) << e;
   EXPECT_EQ(Parse("name: Ölkanne\n").name, "Ölkanne");
+}
+
+TEST(OptionTable, ManifestNamesMustBeUtf8) {
+  // #16 item 11: such a name broke inspect --json and h5py's asstr() later on.
+  testing_util::TempDir dir;
+  testing_util::WriteText(dir.File("objects.yaml"),
+                          "objects:\n  - name: caf\xe9\n    mesh: none.obj\n    mass_kg: 0.1\n");
+  const std::string e = ErrorOf([&] { LoadManifest(dir.File("objects.yaml")); });
+  EXPECT_NE(e.find("objects.yaml:2: key 'objects[0].name': the text is not valid UTF-8"),
+            std::string::npos)
+      << e;
 }
 
 TEST(OptionTable, RequiredSectionsAreNotSilentlyDefaulted) {
