@@ -14,6 +14,7 @@
 #include "formats/config.h"
 #include "formats/error.h"
 #include "formats/labels.h"
+#include "formats/parallel.h"
 
 namespace bingrasp {
 
@@ -85,37 +86,6 @@ void AnnotateOptions::Check() const {
   if (!(smooth_normal_max_deg >= 0.0 && smooth_normal_max_deg <= 90.0)) {
     fail("smooth_normal_max_deg", "expected an angle in [0, 90] deg");
   }
-}
-
-void ParallelRows(int rows, int threads, const std::function<void(int, int)>& body) {
-  if (rows <= 0) return;
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  // Small chunks balance rows of very different cost (objects vs. empty floor).
-  const int chunk = 4;
-  const int chunks = (rows + chunk - 1) / chunk;
-  threads = std::min(threads, chunks);
-  std::atomic<int> next{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto worker = [&]() {
-    try {
-      for (int c = next++; c < chunks; c = next++) {
-        body(c * chunk, std::min(rows, (c + 1) * chunk));
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(error_mutex);
-      if (!error) error = std::current_exception();
-      next = chunks;
-    }
-  };
-  if (threads == 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-    for (std::thread& t : pool) t.join();
-  }
-  if (error) std::rethrow_exception(error);
 }
 
 SurfaceMap CastPrimary(const SceneGeometry& geometry, const CameraIntrinsics& intrinsics,

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "annotate/gripper.h"
+#include "formats/parallel.h"  // ParallelRows, used by every labeler
 #include "formats/scene.h"
 #include "geometry/scene_geometry.h"
 
@@ -78,9 +79,5 @@ void IgnoreInvalidDepth(ViewRecord* view);
 // AnnotateView for every view of `scene` (geometry built once from it, reused per view).
 void AnnotateScene(const SceneGeometry& geometry, const GripperModel& gripper,
                    const AnnotateOptions& options, int threads, SceneRecord* scene);
-
-// Runs body(row_begin, row_end) over [0, rows) in interleaved chunks on `threads` threads
-// (<= 0: all cores). Results must not depend on which thread ran a row.
-void ParallelRows(int rows, int threads, const std::function<void(int, int)>& body);
 
 }  // namespace bingrasp

@@ -15,6 +15,7 @@
 #include "annotate/suction.h"  // SurfaceNormalAt
 #include "formats/error.h"
 #include "formats/labels.h"
+#include "formats/parallel.h"
 
 namespace bingrasp {
 namespace {
@@ -41,36 +42,6 @@ constexpr int kPadRows = 4;     // ... times heights: 16 = one Embree packet per
 using Clock = std::chrono::steady_clock;
 double MsSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
-int ResolveThreads(int threads) {
-  if (threads > 0) return threads;
-  const unsigned n = std::thread::hardware_concurrency();
-  return n == 0 ? 1 : static_cast<int>(n);
-}
-
-// Runs fn(worker) on `threads` workers; the first exception is rethrown.
-template <typename Fn>
-void RunWorkers(int threads, Fn fn) {
-  if (threads <= 1) {
-    fn(0);
-    return;
-  }
-  std::vector<std::thread> pool;
-  std::vector<std::exception_ptr> errors(threads);
-  for (int w = 0; w < threads; ++w) {
-    pool.emplace_back([&, w] {
-      try {
-        fn(w);
-      } catch (...) {
-        errors[w] = std::current_exception();
-      }
-    });
-  }
-  for (std::thread& t : pool) t.join();
-  for (const std::exception_ptr& e : errors) {
-    if (e) std::rethrow_exception(e);
-  }
 }
 
 // The scene seen along the approach axis a: cell (i, j) holds the depth along a (relative
@@ -352,7 +323,7 @@ void FingerLabeler::BuildHeightMap(int threads, FingerLabelStats* stats) {
   const double az = m.a.z();
   const double table_z = geometry_.table_z_m;
   std::atomic<int> next_row{0};
-  RunWorkers(threads, [&](int) {
+  ParallelFor(threads, threads, [&](int) {
     std::vector<Ray> rays(m.nx);
     std::vector<RayHit> hits;
     for (int j = next_row++; j < m.ny; j = next_row++) {
@@ -689,7 +660,7 @@ void FingerLabeler::Run(int threads, int stride_option, ViewRecord* view, Finger
     std::vector<FingerLabelStats> worker_stats(threads);
     auto run_tasks = [&](const std::vector<AngleTask>& tasks, bool push) {
       std::atomic<size_t> next_task{0};
-      RunWorkers(threads, [&](int worker) {
+      ParallelFor(threads, threads, [&](int worker) {
         RotatedMaps maps;
         FingerLabelStats* ws = &worker_stats[worker];
         for (size_t t = next_task++; t < tasks.size(); t = next_task++) {

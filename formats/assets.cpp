@@ -7,6 +7,7 @@
 #include "formats/cli.h"
 #include "formats/error.h"
 #include "formats/image_io.h"
+#include "formats/parallel.h"
 
 namespace bingrasp {
 
@@ -70,26 +71,10 @@ AssetLibrary LoadAssets(const Manifest& manifest, int jobs, std::vector<std::str
   library.manifest = manifest;
   library.assets.resize(n);
   std::vector<std::vector<std::string>> warns(n);
-  std::vector<std::exception_ptr> errors(n);
-  std::atomic<size_t> next{0};
-  auto worker = [&] {
-    for (size_t i = next++; i < n; i = next++) {
-      try {
-        library.assets[i] = LoadOne(manifest, manifest.objects[i], &warns[i]);
-      } catch (...) {
-        errors[i] = std::current_exception();
-      }
-    }
-  };
-  const int threads = std::max(1, std::min<int>(ResolveJobs(jobs), static_cast<int>(n)));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
   // The first failure in manifest order, whatever thread hit it first.
-  for (size_t i = 0; i < n; ++i) {
-    if (errors[i]) std::rethrow_exception(errors[i]);
-  }
+  ParallelFor(static_cast<int>(n), jobs, [&](int i) {
+    library.assets[i] = LoadOne(manifest, manifest.objects[i], &warns[i]);
+  });
   if (warnings) {
     for (auto& w : warns) warnings->insert(warnings->end(), w.begin(), w.end());
   }

@@ -63,12 +63,6 @@ std::string DefaultSamplePath(const std::string& file_name) {
   return dir + file_name;
 }
 
-int ResolveJobs(int jobs) {
-  if (jobs > 0) return jobs;
-  const unsigned n = std::thread::hardware_concurrency();
-  return n > 0 ? static_cast<int>(n) : 1;
-}
-
 namespace {
 
 double NowSeconds() {

@@ -4,6 +4,8 @@
 #include <functional>
 #include <string>
 
+#include "formats/parallel.h"
+
 namespace CLI {
 class App;
 }
@@ -22,8 +24,8 @@ int RunTool(const std::string& tool_name, const std::function<int()>& body);
 // found next to the installed binary's source tree (compiled-in path) or $BINGRASP_SAMPLES.
 std::string DefaultSamplePath(const std::string& file_name);
 
-// Number of worker threads for --jobs 0 (= all cores).
-int ResolveJobs(int jobs);
+// Number of worker threads for --jobs (0 = all cores): formats/parallel.h ResolveThreads.
+inline int ResolveJobs(int jobs) { return ResolveThreads(jobs); }
 
 // A progress line on stderr, redrawn in place, shown only when stderr is a terminal.
 class ProgressLine {

@@ -80,14 +80,11 @@ double RandomStream::Normal() {
     has_spare_normal_ = false;
     return spare_normal_;
   }
-  // Box-Muller; u1 in (0, 1] so the log is finite.
+  // u1 in (0, 1] so the log is finite.
   const double u1 = 1.0 - Uniform01();
   const double u2 = Uniform01();
-  const double r = std::sqrt(-2.0 * std::log(u1));
-  const double a = 2.0 * 3.14159265358979323846 * u2;
-  spare_normal_ = r * std::sin(a);
   has_spare_normal_ = true;
-  return r * std::cos(a);
+  return BoxMuller(u1, u2, &spare_normal_);
 }
 
 }  // namespace bingrasp

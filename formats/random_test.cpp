@@ -135,6 +135,31 @@ TEST(RandomStream, NormalHasUnitMomentsAndGaussianMass) {
   EXPECT_NEAR(m / 10000, 5.0, 0.005);
 }
 
+// Known answers: the exact sequences of the generators. Every dataset's scenes depend on
+// them, so a change here (seeding, keying, transforms) changes every dataset: it must be
+// deliberate, with these values and the goldens regenerated together.
+TEST(RandomStream, KnownAnswersPinTheSequence) {
+  RandomStream s(20240513, 7, "physics.drop");
+  EXPECT_EQ(s.NextU64(), 0x2c882ec89890960cull);
+  EXPECT_EQ(s.NextU64(), 0x0816a0bf2587a484ull);
+  EXPECT_EQ(s.NextU64(), 0xbf5fcc48e376d23cull);
+  EXPECT_DOUBLE_EQ(s.Normal(), 1.6216549636894084);
+  EXPECT_DOUBLE_EQ(s.Normal(), 1.6505295952894725);  // the Box-Muller spare
+  EXPECT_EQ(s.UniformInt(5, 25), 5);
+}
+
+TEST(PixelRng, KnownAnswersPinTheSequenceDerivedFromAStream) {
+  PixelRng p(RandomStream(20240513, 7, "sensor.band.3").NextU64());
+  EXPECT_EQ(p.NextU64(), 0x6ecf5a1da9d484c3ull);
+  EXPECT_EQ(p.NextU64(), 0xa0ac379ec086971full);
+  EXPECT_EQ(p.NextU64(), 0x6b67916210481813ull);
+  EXPECT_DOUBLE_EQ(p.Normal(), 0.76082371373326829);
+  EXPECT_DOUBLE_EQ(p.Normal(), 1.3501985730868156);
+  EXPECT_FLOAT_EQ(p.QuickNormal(), -0.448929757f);
+  EXPECT_EQ(HashKey(20240513, 7, 1, 0x52454e44), 0x10b68c837e3d1a83ull);
+  EXPECT_EQ(MixBits(0), 0xe220a8397b1dcdafull);  // SplitMix64's first output from state 0
+}
+
 TEST(StableHash64, Fnv1aReferenceValues) {
   // Published FNV-1a 64-bit test vectors.
   EXPECT_EQ(StableHash64(""), 0xcbf29ce484222325ULL);

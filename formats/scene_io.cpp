@@ -13,6 +13,7 @@
 #include "formats/cli.h"
 #include "formats/error.h"
 #include "formats/image_io.h"
+#include "formats/parallel.h"
 
 namespace fs = std::filesystem;
 
@@ -371,25 +372,8 @@ std::vector<ImageJob> CollectImages(const SceneRecord& scene) {
 }
 
 void CompressAll(std::vector<ImageJob>* jobs, const SceneWriteOptions& options) {
-  const int threads = std::max(
-      1, std::min<int>(ResolveJobs(options.compression_threads), static_cast<int>(jobs->size())));
-  std::atomic<size_t> next{0};
-  std::vector<std::exception_ptr> errors(threads);
-  auto work = [&](int t) {
-    try {
-      for (size_t i = next++; i < jobs->size(); i = next++)
-        Compress(&(*jobs)[i], options.deflate_level);
-    } catch (...) {
-      errors[t] = std::current_exception();
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
-  work(0);
-  for (auto& t : pool) t.join();
-  for (auto& e : errors) {
-    if (e) std::rethrow_exception(e);
-  }
+  ParallelFor(static_cast<int>(jobs->size()), options.compression_threads,
+              [&](int i) { Compress(&(*jobs)[i], options.deflate_level); });
 }
 
 // Writes everything into an open file (caller holds HdfMutex).
