@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "annotate/gripper.h"
+#include "formats/parallel.h"  // ParallelRows, used by every labeler
 #include "formats/scene.h"
 #include "geometry/scene_geometry.h"
 
@@ -103,9 +104,5 @@ void AnnotateScene(const SceneGeometry& geometry, const GripperModel& gripper,
 // both as resolved YAML, and the gripper text's sha256.
 std::map<std::string, std::string> LabelProvenance(const GripperModel& gripper,
                                                    const AnnotateOptions& options);
-
-// Runs body(row_begin, row_end) over [0, rows) in interleaved chunks on `threads` threads
-// (<= 0: all cores). Results must not depend on which thread ran a row.
-void ParallelRows(int rows, int threads, const std::function<void(int, int)>& body);
 
 }  // namespace bingrasp

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "formats/parallel.h"
+
 namespace CLI {
 class App;
 }
@@ -42,8 +44,8 @@ int RunTool(const std::string& tool_name, const std::function<int()>& body);
 // found next to the installed binary's source tree (compiled-in path) or $BINGRASP_SAMPLES.
 std::string DefaultSamplePath(const std::string& file_name);
 
-// Number of worker threads for --jobs 0 (= all cores).
-int ResolveJobs(int jobs);
+// Number of worker threads for --jobs (0 = all cores): formats/parallel.h ResolveThreads.
+inline int ResolveJobs(int jobs) { return ResolveThreads(jobs); }
 
 // A progress line on stderr, redrawn in place, shown only when stderr is a terminal.
 class ProgressLine {
