@@ -30,9 +30,13 @@ inline void Subexpressions(double w0, double w1, double w2, double* f1, double* 
   *g2 = *f2 + w2 * (*f1 + w2);
 }
 
-Integrals Integrate(const TriangleMesh& mesh, const Eigen::Vector3d& origin) {
+// Over the triangles listed in `subset` (all when null).
+Integrals Integrate(const TriangleMesh& mesh, const Eigen::Vector3d& origin,
+                    const std::vector<int>* subset = nullptr) {
   Integrals in;
-  for (const auto& t : mesh.triangles) {
+  const size_t n = subset ? subset->size() : mesh.triangles.size();
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3i& t = mesh.triangles[subset ? (*subset)[i] : i];
     const Eigen::Vector3d p0 = mesh.positions_m[t[0]].cast<double>() - origin;
     const Eigen::Vector3d p1 = mesh.positions_m[t[1]].cast<double>() - origin;
     const Eigen::Vector3d p2 = mesh.positions_m[t[2]].cast<double>() - origin;
@@ -128,6 +132,104 @@ bool IsClosedOriented(const TriangleMesh& mesh) {
   return area_vector.norm() <= 1e-6 * area;
 }
 
+// The triangles of each connected body (by welded positions), largest first.
+std::vector<std::vector<int>> Bodies(const TriangleMesh& mesh) {
+  struct PosHash {
+    size_t operator()(const Eigen::Vector3f& p) const {
+      uint64_t h = 0xCBF29CE484222325ULL;
+      const unsigned char* b = reinterpret_cast<const unsigned char*>(p.data());
+      for (int i = 0; i < 12; ++i) h = (h ^ b[i]) * 0x100000001B3ULL;
+      return static_cast<size_t>(h);
+    }
+  };
+  std::unordered_map<Eigen::Vector3f, int, PosHash> ids;
+  std::vector<int> weld(mesh.positions_m.size());
+  for (size_t i = 0; i < mesh.positions_m.size(); ++i) {
+    Eigen::Vector3f p = mesh.positions_m[i];
+    for (int k = 0; k < 3; ++k) {
+      if (p[k] == 0.0f) p[k] = 0.0f;
+    }
+    weld[i] = ids.emplace(p, static_cast<int>(ids.size())).first->second;
+  }
+  std::vector<int> parent(ids.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  };
+  for (const auto& t : mesh.triangles) {
+    const int a = find(weld[t[0]]);
+    parent[find(weld[t[1]])] = a;
+    parent[find(weld[t[2]])] = a;
+  }
+  std::unordered_map<int, std::vector<int>> by_root;
+  for (size_t f = 0; f < mesh.triangles.size(); ++f)
+    by_root[find(weld[mesh.triangles[f][0]])].push_back(static_cast<int>(f));
+  std::vector<std::vector<int>> bodies;
+  for (auto& [root, tris] : by_root) bodies.push_back(std::move(tris));
+  std::sort(bodies.begin(), bodies.end(), [](const auto& a, const auto& b) {
+    return a.size() != b.size() ? a.size() > b.size() : a.front() < b.front();
+  });
+  return bodies;
+}
+
+// True when `p` lies inside the closed surface made of `tris` (ray parity along a direction
+// no axis-aligned face contains).
+bool Inside(const TriangleMesh& mesh, const std::vector<int>& tris, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d dir = Eigen::Vector3d(0.5773, 0.5779, 0.5768).normalized();
+  int crossings = 0;
+  for (int f : tris) {
+    const Eigen::Vector3d a = mesh.positions_m[mesh.triangles[f][0]].cast<double>();
+    const Eigen::Vector3d e1 = mesh.positions_m[mesh.triangles[f][1]].cast<double>() - a;
+    const Eigen::Vector3d e2 = mesh.positions_m[mesh.triangles[f][2]].cast<double>() - a;
+    const Eigen::Vector3d h = dir.cross(e2);
+    const double det = e1.dot(h);
+    if (std::abs(det) < 1e-30) continue;
+    const Eigen::Vector3d s = p - a;
+    const double u = s.dot(h) / det;
+    if (u < 0 || u > 1) continue;
+    const Eigen::Vector3d q = s.cross(e1);
+    const double v = dir.dot(q) / det;
+    if (v < 0 || u + v > 1) continue;
+    if (e2.dot(q) / det > 0) ++crossings;
+  }
+  return crossings % 2 == 1;
+}
+
+// Integrals of a closed surface of several bodies: each body oriented outwards, then counted
+// negative when it lies inside an odd number of others (a cavity), positive otherwise. A
+// file with one body wound inwards thus still gets the sum of its bodies, not their difference.
+Integrals IntegrateBodies(const TriangleMesh& mesh, const Eigen::Vector3d& origin,
+                          int* reoriented) {
+  const auto bodies = Bodies(mesh);
+  *reoriented = 0;
+  if (bodies.size() <= 1) return Integrate(mesh, origin);
+  std::vector<Eigen::AlignedBox3d> boxes(bodies.size());
+  std::vector<Integrals> parts(bodies.size());
+  for (size_t b = 0; b < bodies.size(); ++b) {
+    for (int f : bodies[b]) {
+      for (int k = 0; k < 3; ++k)
+        boxes[b].extend(mesh.positions_m[mesh.triangles[f][k]].cast<double>());
+    }
+    parts[b] = Integrate(mesh, origin, &bodies[b]);
+    if (parts[b].v[0] < 0) {
+      for (double& v : parts[b].v) v = -v;
+      ++*reoriented;
+    }
+  }
+  Integrals total;
+  for (size_t b = 0; b < bodies.size(); ++b) {
+    const Eigen::Vector3d probe = mesh.positions_m[mesh.triangles[bodies[b][0]][0]].cast<double>();
+    int depth = 0;
+    for (size_t o = 0; o < bodies.size(); ++o) {
+      if (o != b && boxes[o].contains(boxes[b]) && Inside(mesh, bodies[o], probe)) ++depth;
+    }
+    const double sign = depth % 2 ? -1.0 : 1.0;
+    for (int i = 0; i < 10; ++i) total.v[i] += sign * parts[b].v[i];
+  }
+  return total;
+}
+
 }  // namespace
 
 MassProperties ComputeMassProperties(const TriangleMesh& mesh, std::string* warning) {
@@ -140,7 +242,12 @@ MassProperties ComputeMassProperties(const TriangleMesh& mesh, std::string* warn
   }
   Eigen::Vector3d origin = 0.5 * (mesh.bbox_min_m() + mesh.bbox_max_m()).cast<double>();
   if (IsClosedOriented(mesh)) {
-    Integrals in = Integrate(mesh, origin);
+    int reoriented = 0;
+    Integrals in = IntegrateBodies(mesh, origin, &reoriented);
+    if (reoriented > 0 && in.v[0] > 0) {
+      warn(std::to_string(reoriented) +
+           " closed body(ies) wound inwards (normals point in); each was reoriented");
+    }
     if (in.v[0] < 0) {
       // A closed surface wound inwards: the same solid, with every integral negated.
       for (double& v : in.v) v = -v;

@@ -19,6 +19,7 @@
 
 #include "formats/error.h"
 #include "formats/image_io.h"
+#include "formats/mesh_validate.h"
 
 namespace fs = std::filesystem;
 
@@ -280,15 +281,14 @@ void CountEdgeTopology(const TriangleMesh& mesh, int* boundary_edges, int* nonma
 
 TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options, MeshReport* report) {
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) {
-    throw InputError(path + ": mesh file not found");
-  }
-  if (fs::file_size(path, ec) == 0) throw InputError(path + ": mesh file is empty");
+  std::vector<std::string> file_warnings;
+  CheckMeshFile(path, &file_warnings);
   if (!(options.metres_per_unit > 0) || !std::isfinite(options.metres_per_unit)) {
     throw InputError(path + ": metres_per_unit must be positive");
   }
 
   Assimp::Importer importer;
+  RestrictToSupportedImporters(&importer);
   // Keep the file's own frame: the object frame is the mesh file's frame.
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
@@ -307,6 +307,7 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options, M
   MeshReport local_report;
   MeshReport& rep = report ? *report : local_report;
   rep = MeshReport();
+  rep.warnings = file_warnings;
 
   // Materials, with textures resolved relative to the material file.
   const std::vector<fs::path> folders = MaterialFolders(fs::path(path));

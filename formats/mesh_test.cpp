@@ -385,7 +385,7 @@ TEST(MeshLoadErrors, TruncatedBinaryStl) {
   std::string stl = CubeStlBinary(0.1, 12);
   stl.resize(stl.size() - 200);  // header promises 12 triangles, fewer follow
   WriteText(dir.File("truncated.stl"), stl);
-  ExpectInputError(dir.File("truncated.stl"), "cannot read mesh");
+  ExpectInputError(dir.File("truncated.stl"), "declares 12 triangles");
 }
 
 TEST(MeshLoadErrors, NaNCoordinate) {

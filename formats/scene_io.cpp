@@ -1,9 +1,11 @@
 #include "formats/scene_io.h"
 
 #include <hdf5.h>
+#include <unistd.h>
 #include <zlib.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -13,6 +15,7 @@
 #include "formats/cli.h"
 #include "formats/error.h"
 #include "formats/image_io.h"
+#include "formats/scene_validate.h"
 
 namespace fs = std::filesystem;
 
@@ -701,7 +704,13 @@ class Reader {
 
 SceneRecord ReadSceneLocked(const std::string& path, const SceneReadOptions& options) {
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw InputError(path + ": scene file not found");
+  const fs::file_status st = fs::status(path, ec);
+  if (!fs::exists(st)) throw InputError(path + ": scene file not found");
+  if (fs::is_directory(st)) throw InputError(path + ": is a directory, not a scene file");
+  if (!fs::is_regular_file(st)) throw InputError(path + ": is not a regular file (FIFO, device?)");
+  if (::access(path.c_str(), R_OK) != 0) {
+    throw InputError(path + ": cannot read the scene file: " + std::strerror(errno));
+  }
   SilenceHdf5();
   if (H5Fis_hdf5(path.c_str()) <= 0) {
     throw InputError(path + ": not an HDF5 file (truncated, or another format)");
@@ -824,6 +833,7 @@ SceneRecord ReadSceneLocked(const std::string& path, const SceneReadOptions& opt
     }
     s.views.push_back(std::move(v));
   }
+  ValidateSceneRecord(s, path, options.images);
   return s;
 }
 

@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <thread>
 
 #include "formats/dataset.h"
@@ -43,7 +45,11 @@ SceneRecord MakeRecord(uint64_t seed) {
     o.material = static_cast<MaterialClass>(i % 3);
     o.mass_kg = r.Uniform(0.01, 1);
     o.scale = r.Uniform(0.9, 1.1);
-    for (int k = 0; k < 12; ++k) o.world_from_object(k / 4, k % 4) = r.Normal();
+    // A rigid pose (the reader refuses others): a random rotation and translation.
+    const Eigen::Vector4d q = Eigen::Vector4d(r.Normal(), r.Normal(), r.Normal(), r.Normal());
+    o.world_from_object.topLeftCorner<3, 3>() =
+        Eigen::Quaterniond(q.normalized()).toRotationMatrix();
+    for (int k = 0; k < 3; ++k) o.world_from_object(k, 3) = r.Normal();
     s.objects.push_back(o);
   }
   s.bin.inner_size_m = {0.41, 0.31, 0.25};
@@ -60,7 +66,7 @@ SceneRecord MakeRecord(uint64_t seed) {
     view.world_from_cam(2, 3) = 0.8 + v;
     view.rgb = RandomRaster<uint8_t>(&r, w, h, 3, 0, 256);
     view.depth_gt = RandomRaster<float>(&r, w, h, 1, 0.5, 1.2);
-    if (v == 0) view.depth = RandomRaster<float>(&r, w, h, 1, 0.0, 1.2);  // view 1: none
+    view.depth = RandomRaster<float>(&r, w, h, 1, 0.0, 1.2);
     view.instance = RandomRaster<uint16_t>(&r, w, h, 1, 0, 4);
     view.normals = RandomRaster<float>(&r, w, h, 3, -1, 1);
     view.material = RandomRaster<uint8_t>(&r, w, h, 1, 0, 3);
@@ -151,7 +157,6 @@ TEST(SceneIo, RoundTripIsExact) {
     ExpectRasterEq(a.labels_u16.at("finger_angles"), b.labels_u16.at("finger_angles"), "angles");
     for (const auto& [name, raster] : a.scores) ExpectHalfEq(raster, b.scores.at(name), name);
   }
-  EXPECT_TRUE(r.views[1].depth.empty());  // an empty raster is simply not written
   // Nothing but the finished file is left in the folder.
   int files = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir.path()))
@@ -161,12 +166,16 @@ TEST(SceneIo, RoundTripIsExact) {
 
 TEST(SceneIo, EmptySceneRoundTrip) {
   TempDir dir;
-  SceneRecord s;  // no objects, no views: a scene where everything fell out
+  SceneRecord s = MakeRecord(3);  // no objects: a scene where everything fell out
+  s.objects.clear();
+  s.views.resize(1);
+  std::fill(s.views[0].instance.data.begin(), s.views[0].instance.data.end(), 0);
   s.config_yaml = "";
   WriteScene(dir.File("empty.h5"), s);
   const SceneRecord r = ReadScene(dir.File("empty.h5"));
   ExpectScenesEqual(s, r);
-  EXPECT_TRUE(r.views.empty());
+  EXPECT_EQ(r.views.size(), 1u);
+  EXPECT_TRUE(r.objects.empty());
 }
 
 TEST(SceneIo, MetadataOnlyRead) {
@@ -236,6 +245,112 @@ TEST(SceneIo, RefusesOtherFormatVersionsSayingWhy) {
     EXPECT_NE(what.find("reads format_version " + std::to_string(kFormatVersion)),
               std::string::npos)
         << what;
+  }
+}
+
+// Each damaged record is written as-is (the writer stores what it is given) and must be
+// refused by the reader, naming the file and the dataset (issue 16 item 4).
+TEST(SceneIo, ReaderRefusesInconsistentScenesNamingTheDataset) {
+  TempDir dir;
+  const double nan = std::nan("");
+  struct Case {
+    const char* name;
+    std::function<void(SceneRecord*)> damage;
+    const char* expect;
+  };
+  const std::vector<Case> cases = {
+      {"K all zero", [](SceneRecord* s) { s->views[1].intrinsics.K.setZero(); },
+       "/views/001/K: fx 0, fy 0"},
+      {"K nan", [&](SceneRecord* s) { s->views[0].intrinsics.K(0, 0) = nan; },
+       "/views/000/K: fx nan"},
+      {"negative fy", [](SceneRecord* s) { s->views[0].intrinsics.K(1, 1) = -50; },
+       "expected focal lengths > 0"},
+      {"K last row", [](SceneRecord* s) { s->views[0].intrinsics.K(2, 2) = 0.5; },
+       "/views/000/K: is not an upper-triangular"},
+      {"distortion inf", [](SceneRecord* s) { s->views[0].intrinsics.distortion[2] = INFINITY; },
+       "/views/000/distortion"},
+      {"camera pose nan", [&](SceneRecord* s) { s->views[1].world_from_cam(0, 3) = nan; },
+       "/views/001/world_from_cam: has a NaN"},
+      {"camera pose scaled", [](SceneRecord* s) { s->views[0].world_from_cam(1, 1) = 2; },
+       "/views/000/world_from_cam: is not a rigid transform"},
+      {"camera pose mirrored", [](SceneRecord* s) { s->views[0].world_from_cam(2, 2) = -1; },
+       "is not a rigid transform"},
+      {"object pose nan", [&](SceneRecord* s) { s->objects[2].world_from_object(1, 2) = nan; },
+       "/objects/world_from_object[2] (object_2): has a NaN"},
+      {"bin pose", [](SceneRecord* s) { s->bin.world_from_bin(3, 0) = 1; }, "/bin/world_from_bin"},
+      {"mass nan", [&](SceneRecord* s) { s->objects[0].mass_kg = nan; }, "/objects/mass_kg[0]"},
+      {"scale zero", [](SceneRecord* s) { s->objects[1].scale = 0; }, "/objects/scale[1]"},
+      {"bin size", [](SceneRecord* s) { s->bin.inner_size_m.y() = -0.3; }, "/bin/inner_size"},
+      {"100x7 depth_gt",
+       [](SceneRecord* s) { s->views[0].depth_gt = Raster<float>(7, 100, 1, 0.5f); },
+       "/views/000/depth_gt: is 100x7 but the view is 30x40"},
+      {"10x10 suction label",
+       [](SceneRecord* s) { s->views[1].labels_u8["suction"] = Raster<uint8_t>(10, 10); },
+       "/views/001/labels/suction: is 10x10"},
+      {"10x10 score", [](SceneRecord* s) { s->views[1].scores["seal"] = Raster<float>(10, 10); },
+       "/views/001/scores/seal: is 10x10"},
+      {"deleted depth", [](SceneRecord* s) { s->views[1].depth = Raster<float>(); },
+       "/views/001/depth: is missing"},
+      {"deleted rgb", [](SceneRecord* s) { s->views[0].rgb = Raster<uint8_t>(); },
+       "/views/000/rgb: is missing"},
+      {"deleted instance", [](SceneRecord* s) { s->views[1].instance = Raster<uint16_t>(); },
+       "/views/001/instance: is missing"},
+      {"instance beyond objects", [](SceneRecord* s) { s->views[0].instance.at(3, 4) = 9; },
+       "/views/000/instance: holds instance id 9 but the scene has 3 object(s)"},
+      {"material class", [](SceneRecord* s) { s->views[0].material.at(0, 0) = 7; },
+       "/views/000/material: holds 7"},
+      {"zero views", [](SceneRecord* s) { s->views.clear(); }, "/views: holds no views"},
+      {"zero width",
+       [](SceneRecord* s) {
+         s->views[0].intrinsics.width = 0;
+         s->views[0] = ViewRecord{s->views[0].intrinsics};
+       },
+       "/views/000: size 0x30"},
+  };
+  for (const Case& c : cases) {
+    SceneRecord s = MakeRecord(11);
+    c.damage(&s);
+    const std::string path = dir.File(std::string("bad.h5"));
+    WriteScene(path, s);
+    try {
+      ReadScene(path);
+      ADD_FAILURE() << c.name << ": accepted";
+    } catch (const InputError& e) {
+      const std::string msg = e.what();
+      EXPECT_EQ(msg.rfind(path + ": ", 0), 0u) << c.name << ": " << msg;
+      EXPECT_NE(msg.find(c.expect), std::string::npos) << c.name << ": " << msg;
+    }
+  }
+  // A capture scene (bingrasp-reproject --hdf5): no objects, no geometry rasters, is fine.
+  SceneRecord capture = MakeRecord(12);
+  capture.objects.clear();
+  for (ViewRecord& v : capture.views) {
+    v.depth_gt = {};
+    v.instance = {};
+    v.normals = {};
+    v.material = {};
+  }
+  WriteScene(dir.File("capture.h5"), capture);
+  EXPECT_EQ(ReadScene(dir.File("capture.h5")).views.size(), 2u);
+}
+
+TEST(SceneIo, UnreadableFileIsNotCalledNotHdf5) {
+  TempDir dir;
+  std::filesystem::create_directories(dir.File("folder.h5"));
+  try {
+    ReadScene(dir.File("folder.h5"));
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
+  }
+  if (geteuid() == 0) GTEST_SKIP() << "root reads any file: permission case checked by non-root";
+  WriteScene(dir.File("locked.h5"), MakeRecord(4));
+  std::filesystem::permissions(dir.File("locked.h5"), std::filesystem::perms::none);
+  try {
+    ReadScene(dir.File("locked.h5"));
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("Permission denied"), std::string::npos) << e.what();
   }
 }
 

@@ -1,0 +1,374 @@
+#include "formats/mesh_validate.h"
+
+#include <assimp/BaseImporter.h>
+#include <assimp/importerdesc.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <assimp/Importer.hpp>
+#include <cerrno>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "formats/error.h"
+
+namespace fs = std::filesystem;
+
+namespace bingrasp {
+
+namespace {
+
+// The longest PLY header we read; real headers are a few hundred bytes.
+constexpr size_t kMaxPlyHeader = 64 * 1024;
+// More elements than this in one mesh file is refused whatever the file size (2^31 - 1:
+// every index downstream is an int).
+constexpr uint64_t kMaxElements = 0x7FFFFFFFull;
+
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+std::string ExtensionOf(const std::string& path) {
+  return Lower(fs::path(path).extension().string());
+}
+
+std::string SupportedList() {
+  std::string s;
+  for (const auto& e : SupportedMeshExtensions()) s += (s.empty() ? "" : ", ") + e;
+  return s;
+}
+
+// Reads up to `n` bytes from the start of the file.
+std::string ReadHead(const std::string& path, size_t n) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open the mesh file: " + std::strerror(errno));
+  std::string head(n, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(n));
+  head.resize(static_cast<size_t>(in.gcount()));
+  return head;
+}
+
+void CheckFileKind(const std::string& path) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) {
+    if (errno == ENOENT || errno == ENOTDIR) throw InputError(path + ": mesh file not found");
+    throw InputError(path + ": cannot access the mesh file: " + std::strerror(errno));
+  }
+  if (S_ISDIR(st.st_mode)) throw InputError(path + ": is a directory, not a mesh file");
+  if (!S_ISREG(st.st_mode)) {
+    throw InputError(path + ": is not a regular file (a FIFO, socket or device?), not a mesh file");
+  }
+  if (st.st_size == 0) throw InputError(path + ": mesh file is empty");
+  if (::access(path.c_str(), R_OK) != 0) {
+    throw InputError(path + ": cannot read the mesh file: " + std::strerror(errno));
+  }
+}
+
+// ---- PLY ----
+
+int PlyTypeSize(const std::string& t) {
+  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+  if (t == "int" || t == "uint" || t == "int32" || t == "uint32" || t == "float" || t == "float32")
+    return 4;
+  if (t == "double" || t == "float64") return 8;
+  return 0;
+}
+
+bool ParseCount(const std::string& s, uint64_t* out) {
+  if (s.empty() || s.size() > 19) return false;
+  uint64_t v = 0;
+  for (char c : s) {
+    if (c < '0' || c > '9') return false;
+    v = v * 10 + static_cast<uint64_t>(c - '0');
+  }
+  *out = v;
+  return true;
+}
+
+struct PlyElement {
+  std::string name;
+  uint64_t count = 0;
+  uint64_t min_binary_bytes = 0;  // per element: scalars + list counts (lists may be empty)
+  uint64_t values = 0;            // per element: scalar and list-count values (ASCII)
+};
+
+void CheckPly(const std::string& path, uint64_t file_size) {
+  const std::string head = ReadHead(path, kMaxPlyHeader);
+  auto fail = [&](const std::string& what) { throw InputError(path + ": PLY " + what); };
+  if (head.compare(0, 3, "ply") != 0 || head.size() < 4 || (head[3] != '\n' && head[3] != '\r')) {
+    throw InputError(path + ": does not start with 'ply': not a PLY file");
+  }
+  std::istringstream lines(head);
+  std::string line;
+  std::string format;
+  std::vector<PlyElement> elements;
+  size_t header_bytes = 0;
+  bool ended = false;
+  int line_no = 0;
+  while (std::getline(lines, line)) {
+    ++line_no;
+    if (lines.eof()) break;  // a line cut by the read limit
+    header_bytes = static_cast<size_t>(lines.tellg());
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::string key;
+    words >> key;
+    if (key == "end_header") {
+      ended = true;
+      break;
+    }
+    const std::string where = "header line " + std::to_string(line_no) + ": ";
+    if (key == "format") {
+      words >> format;
+      if (format != "ascii" && format != "binary_little_endian" && format != "binary_big_endian")
+        fail(where + "unknown format '" + format + "'");
+    } else if (key == "element") {
+      PlyElement e;
+      std::string count;
+      words >> e.name >> count;
+      if (!ParseCount(count, &e.count)) fail(where + "element count '" + count + "' is no number");
+      if (e.count > kMaxElements) {
+        fail(where + "declares " + count + " " + e.name + " elements, more than bingrasp reads");
+      }
+      elements.push_back(e);
+    } else if (key == "property") {
+      if (elements.empty()) fail(where + "property before any element");
+      std::string type;
+      words >> type;
+      PlyElement& e = elements.back();
+      if (type == "list") {
+        std::string count_type, item_type;
+        words >> count_type >> item_type;
+        if (!PlyTypeSize(count_type) || !PlyTypeSize(item_type))
+          fail(where + "unknown list type '" + count_type + " " + item_type + "'");
+        e.min_binary_bytes += PlyTypeSize(count_type);
+      } else {
+        if (!PlyTypeSize(type)) fail(where + "unknown property type '" + type + "'");
+        e.min_binary_bytes += PlyTypeSize(type);
+      }
+      e.values += 1;
+    } else if (key != "comment" && key != "obj_info" && key != "ply" && !key.empty()) {
+      fail(where + "unknown keyword '" + key + "' (is the end_header line missing?)");
+    }
+  }
+  if (!ended) {
+    fail(head.size() >= kMaxPlyHeader ? "header has no end_header line in its first 64 KiB"
+                                      : "header has no end_header line (truncated file?)");
+  }
+  if (format.empty()) fail("header has no format line");
+  const uint64_t body = file_size - header_bytes;
+  uint64_t need = 0;
+  for (const auto& e : elements) {
+    if (e.count > 0 && e.values == 0) fail("element '" + e.name + "' has no properties");
+    // Per element at least its binary size, or in ASCII one digit and one separator per value.
+    const uint64_t per = format == "ascii" ? 2 * e.values : e.min_binary_bytes;
+    need += e.count * per;  // <= 2^31 * 2^16 * 8: no overflow
+  }
+  if (format == "ascii" && need > 0) need -= 1;  // the last value needs no separator
+  if (need > body) {
+    std::string counts;
+    for (const auto& e : elements)
+      counts += (counts.empty() ? "" : ", ") + std::to_string(e.count) + " " + e.name;
+    fail("header declares " + counts + " (at least " + std::to_string(need) +
+         " bytes of data) but the file holds " + std::to_string(body) +
+         " bytes after its header (truncated or corrupt)");
+  }
+}
+
+// ---- STL ----
+
+void CheckStl(const std::string& path, uint64_t file_size) {
+  const std::string head = ReadHead(path, 4096);
+  uint32_t count = 0;
+  if (head.size() >= 84) std::memcpy(&count, head.data() + 80, 4);  // little-endian hosts
+  const bool binary_size_matches =
+      file_size >= 84 && 84 + 50 * static_cast<uint64_t>(count) == file_size;
+  size_t b = 0;
+  while (b < head.size() && std::isspace(static_cast<unsigned char>(head[b]))) ++b;
+  const bool says_solid = Lower(head.substr(b, 5)) == "solid";
+  if (binary_size_matches) {
+    if (count == 0) throw InputError(path + ": binary STL with 0 triangles");
+    return;
+  }
+  if (says_solid && head.find('\0') == std::string::npos) return;  // ASCII STL: parsed linearly
+  if (file_size < 84) {
+    throw InputError(path + ": binary STL shorter than its 84-byte header (" +
+                     std::to_string(file_size) + " bytes)");
+  }
+  throw InputError(path + ": binary STL declares " + std::to_string(count) + " triangles (" +
+                   std::to_string(84 + 50 * static_cast<uint64_t>(count)) +
+                   " bytes) but the file has " + std::to_string(file_size) +
+                   " bytes (truncated or corrupt)");
+}
+
+// ---- OFF: parsed here in full, since assimp clamps out-of-range face indices silently ----
+
+// Next line that is neither blank nor a comment, split into words.
+bool NextWords(std::istream& in, std::vector<std::string>* words, int* line_no) {
+  std::string line;
+  while (std::getline(in, line)) {
+    ++*line_no;
+    const size_t hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    std::istringstream ws(line);
+    words->clear();
+    for (std::string w; ws >> w;) words->push_back(w);
+    if (!words->empty()) return true;
+  }
+  return false;
+}
+
+void CheckOff(const std::string& path, uint64_t file_size) {
+  std::ifstream in(path, std::ios::binary);
+  auto fail = [&](int line, const std::string& what) {
+    throw InputError(path + ":" + std::to_string(line) + ": OFF " + what);
+  };
+  std::vector<std::string> w;
+  int line_no = 0;
+  if (!NextWords(in, &w, &line_no)) throw InputError(path + ": OFF file holds nothing");
+  const std::string magic = w[0];
+  static const std::set<std::string> kMagic = {"OFF", "COFF", "NOFF", "CNOFF"};
+  if (!kMagic.count(magic)) throw InputError(path + ": does not start with 'OFF': not an OFF file");
+  if (w.size() > 1 && Lower(w[1]) == "binary") fail(line_no, "binary OFF is not supported");
+  std::vector<std::string> counts(w.begin() + 1, w.end());
+  if (counts.empty()) {
+    if (!NextWords(in, &w, &line_no)) fail(line_no, "header lacks the vertex and face counts");
+    counts = w;
+  }
+  uint64_t nv = 0, nf = 0;
+  if (counts.size() < 2 || !ParseCount(counts[0], &nv) || !ParseCount(counts[1], &nf))
+    fail(line_no, "header needs 'vertices faces [edges]' counts");
+  // A vertex line holds at least "0 0 0\n", a face line at least "3 0 0 0\n".
+  if (nv > kMaxElements || nf > kMaxElements || 6 * nv + 8 * nf > file_size + 1) {
+    fail(line_no, "declares " + std::to_string(nv) + " vertices and " + std::to_string(nf) +
+                      " faces, more than the file's " + std::to_string(file_size) +
+                      " bytes can hold");
+  }
+  for (uint64_t v = 0; v < nv; ++v) {
+    if (!NextWords(in, &w, &line_no))
+      fail(line_no, "ends after " + std::to_string(v) + " of " + std::to_string(nv) + " vertices");
+    if (w.size() < 3) fail(line_no, "vertex line needs x y z");
+  }
+  for (uint64_t f = 0; f < nf; ++f) {
+    if (!NextWords(in, &w, &line_no))
+      fail(line_no, "ends after " + std::to_string(f) + " of " + std::to_string(nf) + " faces");
+    uint64_t n = 0;
+    if (!ParseCount(w[0], &n) || n < 3 || n > 9) {
+      fail(line_no,
+           "face " + std::to_string(f + 1) + " has corner count '" + w[0] + "' (expected 3 to 9)");
+    }
+    if (w.size() < n + 1) fail(line_no, "face " + std::to_string(f + 1) + " lists too few indices");
+    for (uint64_t k = 1; k <= n; ++k) {
+      uint64_t idx = 0;
+      if (!ParseCount(w[k], &idx) || idx >= nv) {
+        fail(line_no, "face " + std::to_string(f + 1) + " uses vertex index " + w[k] +
+                          " but the file declares " + std::to_string(nv) +
+                          " vertices (indices 0.." + std::to_string(nv ? nv - 1 : 0) + ")");
+      }
+    }
+  }
+}
+
+// ---- OBJ: a missing material library is worth a warning (assimp uses a default) ----
+
+void CheckObj(const std::string& path, std::vector<std::string>* warnings) {
+  std::ifstream in(path, std::ios::binary);
+  const fs::path dir = fs::path(path).parent_path();
+  std::string line;
+  std::set<std::string> seen;
+  while (std::getline(in, line)) {
+    if (line.compare(0, 7, "mtllib ") != 0 && line.compare(0, 7, "mtllib\t") != 0) continue;
+    std::string name = line.substr(7);
+    while (!name.empty() && std::isspace(static_cast<unsigned char>(name.back()))) name.pop_back();
+    size_t b = 0;
+    while (b < name.size() && std::isspace(static_cast<unsigned char>(name[b]))) ++b;
+    name = name.substr(b);
+    if (name.empty() || !seen.insert(name).second) continue;
+    std::error_code ec;
+    const fs::path mtl = fs::path(name).is_absolute() ? fs::path(name) : dir / name;
+    if (!fs::is_regular_file(mtl, ec)) {
+      warnings->push_back("material library '" + name + "' (mtllib) not found next to " + path +
+                          ": its materials get the default grey");
+    }
+  }
+}
+
+}  // namespace
+
+const std::vector<std::string>& SupportedMeshExtensions() {
+  static const std::vector<std::string> kExt = {".obj",  ".stl", ".ply", ".off",
+                                                ".gltf", ".glb", ".dae"};
+  return kExt;
+}
+
+void CheckMeshFile(const std::string& path, std::vector<std::string>* warnings) {
+  CheckFileKind(path);
+  const std::string ext = ExtensionOf(path);
+  const auto& ok = SupportedMeshExtensions();
+  if (std::find(ok.begin(), ok.end(), ext) == ok.end()) {
+    throw InputError(path + ": unsupported mesh format '" + (ext.empty() ? "(no extension)" : ext) +
+                     "' (supported: " + SupportedList() + ")");
+  }
+  std::error_code ec;
+  const uint64_t size = fs::file_size(path, ec);
+  const std::string head = ReadHead(path, 512);
+  if (head.compare(0, 4, "PK\x03\x04") == 0) {
+    throw InputError(path + ": unsupported mesh format: a ZIP archive (3MF, AMF or ZAE?) named " +
+                     ext + " (supported: " + SupportedList() + ")");
+  }
+  if (ext == ".ply") {
+    CheckPly(path, size);
+  } else if (ext == ".stl") {
+    CheckStl(path, size);
+  } else if (ext == ".off") {
+    CheckOff(path, size);
+  } else if (ext == ".obj") {
+    if (warnings) CheckObj(path, warnings);
+  } else if (ext == ".glb") {
+    uint32_t length = 0;
+    if (head.size() >= 12) std::memcpy(&length, head.data() + 8, 4);
+    if (head.compare(0, 4, "glTF") != 0)
+      throw InputError(path + ": not a GLB file (no glTF magic)");
+    if (length > size) {
+      throw InputError(path + ": GLB declares " + std::to_string(length) +
+                       " bytes but the file has " + std::to_string(size) + " (truncated)");
+    }
+  } else if (ext == ".gltf") {
+    size_t b = head.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
+    while (b < head.size() && std::isspace(static_cast<unsigned char>(head[b]))) ++b;
+    if (b >= head.size() || head[b] != '{')
+      throw InputError(path + ": not a glTF file (JSON object expected)");
+  } else if (ext == ".dae") {
+    if (ReadHead(path, 4096).find("<COLLADA") == std::string::npos)
+      throw InputError(path + ": not a COLLADA file (no <COLLADA> element at its start)");
+  }
+}
+
+void RestrictToSupportedImporters(Assimp::Importer* importer) {
+  std::vector<Assimp::BaseImporter*> drop;
+  for (size_t i = 0; i < importer->GetImporterCount(); ++i) {
+    const aiImporterDesc* desc = importer->GetImporterInfo(i);
+    bool keep = false;
+    if (desc && desc->mFileExtensions) {
+      std::istringstream exts(desc->mFileExtensions);
+      for (std::string e; exts >> e;) {
+        const auto& ok = SupportedMeshExtensions();
+        if (std::find(ok.begin(), ok.end(), "." + Lower(e)) != ok.end()) keep = true;
+      }
+    }
+    if (!keep) drop.push_back(importer->GetImporter(i));
+  }
+  // The importer owns its built-in readers and deletes only those still registered.
+  for (Assimp::BaseImporter* imp : drop) {
+    if (imp && importer->UnregisterLoader(imp) == AI_SUCCESS) delete imp;
+  }
+}
+
+}  // namespace bingrasp

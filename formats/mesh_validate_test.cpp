@@ -1,0 +1,209 @@
+// Bad mesh files (issue 16 items 1, 2, 8, 9): each is made here, small, and must be refused
+// with an InputError naming the file before assimp parses it (or, for warnings, loaded with
+// the warning). A hang or a crash fails the test by timeout or signal.
+#include "formats/mesh_validate.h"
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <cstring>
+
+#include "formats/error.h"
+#include "formats/mass_properties.h"
+#include "formats/mesh.h"
+#include "formats/test_util.h"
+
+namespace bingrasp {
+namespace {
+
+using testing_util::TempDir;
+using testing_util::WriteText;
+
+void ExpectRefused(const std::string& path, const std::string& text) {
+  try {
+    LoadMesh(path, {});
+    ADD_FAILURE() << "no error for " << path;
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(path), std::string::npos) << msg;
+    EXPECT_NE(msg.find(text), std::string::npos) << "expected '" << text << "' in: " << msg;
+  }
+}
+
+// Binary STL of axis-aligned cubes (side, centre x), inward-wound when `inverted` is set.
+std::string CubesStl(const std::vector<std::pair<double, bool>>& cubes, double spacing) {
+  std::string tris;
+  int n = 0;
+  for (size_t c = 0; c < cubes.size(); ++c) {
+    const double h = cubes[c].first / 2, cx = c * spacing;
+    auto P = [&](int i) {
+      return std::array<float, 3>{static_cast<float>(cx + ((i & 1) ? h : -h)),
+                                  static_cast<float>((i & 2) ? h : -h),
+                                  static_cast<float>((i & 4) ? h : -h)};
+    };
+    // Outward quads of the cube with corners indexed by bits (x, y, z).
+    const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                             {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+    for (const auto& q : quads) {
+      for (const auto& tri : {std::array<int, 3>{q[0], q[1], q[2]}, {q[0], q[2], q[3]}}) {
+        std::array<int, 3> t = tri;
+        if (cubes[c].second) std::swap(t[1], t[2]);
+        float rec[12] = {0, 0, 0};
+        for (int k = 0; k < 3; ++k) std::memcpy(rec + 3 + 3 * k, P(t[k]).data(), 12);
+        tris.append(reinterpret_cast<const char*>(rec), 48);
+        tris.append(2, '\0');
+        ++n;
+      }
+    }
+  }
+  std::string out(80, ' ');
+  const uint32_t count = n;
+  out.append(reinterpret_cast<const char*>(&count), 4);
+  return out + tris;
+}
+
+TEST(MeshFormats, OnlyTestedFormatsReachAssimp) {
+  TempDir dir;
+  // A 3MF is a ZIP archive; two objects of one name crashed assimp's reader.
+  const std::string zip = std::string("PK\x03\x04", 4) + std::string(200, '\x01');
+  WriteText(dir.File("two.3mf"), zip);
+  ExpectRefused(dir.File("two.3mf"), "unsupported mesh format '.3mf'");
+  WriteText(dir.File("part.amf"), "<?xml version=\"1.0\"?><amf><object id=\"0\"/></amf>");
+  ExpectRefused(dir.File("part.amf"), "unsupported mesh format '.amf'");
+  WriteText(dir.File("noext"), "solid x\nendsolid x\n");
+  ExpectRefused(dir.File("noext"), "unsupported mesh format");
+  // Content sniffing: a ZIP named .stl / .obj never reaches assimp's signature fallback.
+  WriteText(dir.File("zip.stl"), zip);
+  ExpectRefused(dir.File("zip.stl"), "ZIP archive");
+  WriteText(dir.File("zip.obj"), zip);
+  ExpectRefused(dir.File("zip.obj"), "ZIP archive");
+  WriteText(dir.File("fake.glb"), "not a glb at all");
+  ExpectRefused(dir.File("fake.glb"), "not a GLB file");
+  WriteText(dir.File("fake.gltf"), "<xml/>");
+  ExpectRefused(dir.File("fake.gltf"), "not a glTF file");
+  WriteText(dir.File("fake.dae"), "{\"asset\": 1}");
+  ExpectRefused(dir.File("fake.dae"), "not a COLLADA file");
+  for (const auto& e : SupportedMeshExtensions()) EXPECT_EQ(e[0], '.');
+}
+
+TEST(MeshFormats, PlyCountsCheckedBeforeParsing) {
+  TempDir dir;
+  const std::string vertex_props = "property float x\nproperty float y\nproperty float z\n";
+  // A header without end_header made assimp loop forever.
+  WriteText(dir.File("noend.ply"), "ply\nformat ascii 1.0\nelement vertex 3\n" + vertex_props +
+                                       "element face 1\nproperty list uchar int vertex_indices\n" +
+                                       "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  ExpectRefused(dir.File("noend.ply"), "end_header line missing");
+  WriteText(dir.File("cut.ply"), "ply\nformat ascii 1.0\nelement vertex 3\n" + vertex_props);
+  ExpectRefused(dir.File("cut.ply"), "no end_header");
+  // 400 million ASCII vertices in 200 bytes ran for minutes at 4.7 GB.
+  WriteText(dir.File("ascii_huge.ply"),
+            "ply\nformat ascii 1.0\nelement vertex 400000000\n" + vertex_props +
+                "element face 1\nproperty list uchar int vertex_indices\nend_header\n" +
+                "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  ExpectRefused(dir.File("ascii_huge.ply"), "400000000 vertex");
+  // 10^8 binary vertices took 13.7 s and 1.2 GB before failing.
+  std::string bin = "ply\nformat binary_little_endian 1.0\nelement vertex 100000000\n" +
+                    vertex_props +
+                    "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  bin += std::string(36 + 13, '\0');
+  WriteText(dir.File("binary_huge.ply"), bin);
+  ExpectRefused(dir.File("binary_huge.ply"), "truncated or corrupt");
+  WriteText(dir.File("overflow.ply"), "ply\nformat ascii 1.0\nelement vertex 99999999999999\n" +
+                                          vertex_props + "end_header\n0 0 0\n");
+  ExpectRefused(dir.File("overflow.ply"), "more than bingrasp reads");
+  WriteText(dir.File("noprops.ply"),
+            "ply\nformat binary_little_endian 1.0\nelement junk 1000000\nend_header\n");
+  ExpectRefused(dir.File("noprops.ply"), "has no properties");
+  WriteText(dir.File("notply.ply"), "solid cube\n");
+  ExpectRefused(dir.File("notply.ply"), "not a PLY file");
+}
+
+TEST(MeshFormats, BinaryStlCountMustMatchSize) {
+  TempDir dir;
+  std::string stl = CubesStl({{0.05, false}}, 0);
+  const uint32_t huge = 2000000000u;
+  std::memcpy(stl.data() + 80, &huge, 4);
+  WriteText(dir.File("huge.stl"), stl);
+  ExpectRefused(dir.File("huge.stl"), "declares 2000000000 triangles");
+  WriteText(dir.File("short.stl"), std::string(40, '\x07'));
+  ExpectRefused(dir.File("short.stl"), "shorter than its 84-byte header");
+  std::string zero(84, '\0');
+  WriteText(dir.File("zero.stl"), zero);
+  ExpectRefused(dir.File("zero.stl"), "0 triangles");
+}
+
+TEST(MeshFormats, OffFaceIndexOutOfRange) {
+  TempDir dir;
+  // assimp clamps index 77 to the last vertex and reported a watertight tetrahedron.
+  WriteText(
+      dir.File("bad.off"),
+      "OFF\n4 4 0\n0 0 0\n0.05 0 0\n0 0.05 0\n0 0 0.05\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 77\n");
+  ExpectRefused(dir.File("bad.off"), "uses vertex index 77 but the file declares 4 vertices");
+  WriteText(dir.File("huge.off"), "OFF\n400000000 1 0\n0 0 0\n");
+  ExpectRefused(dir.File("huge.off"), "more than the file's");
+  WriteText(dir.File("short.off"), "OFF\n4 0 0\n0 0 0\n0.05 0 0\n");
+  ExpectRefused(dir.File("short.off"), "ends after 2 of 4 vertices");
+  WriteText(dir.File("ok.off"),
+            "OFF\n4 4 0\n0 0 0\n0.05 0 0\n0 0.05 0\n0 0 0.05\n"
+            "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  MeshReport report;
+  EXPECT_EQ(LoadMesh(dir.File("ok.off"), {}, &report).num_triangles(), 4);
+  EXPECT_TRUE(report.watertight());
+}
+
+TEST(MeshFormats, ObjWithMissingMaterialLibraryWarnsNamingIt) {
+  TempDir dir;
+  WriteText(dir.File("tet.obj"),
+            "mtllib gone.mtl\nv 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0 0 0.05\n"
+            "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+  MeshReport report;
+  LoadMesh(dir.File("tet.obj"), {}, &report);
+  bool named = false;
+  for (const auto& w : report.warnings) named |= w.find("'gone.mtl'") != std::string::npos;
+  EXPECT_TRUE(named) << "no warning names gone.mtl";
+}
+
+TEST(MeshFormats, DirectoryAndFifoAreNotCalledMissing) {
+  TempDir dir;
+  std::filesystem::create_directories(dir.File("folder.obj"));
+  ExpectRefused(dir.File("folder.obj"), "is a directory");
+  ASSERT_EQ(mkfifo(dir.File("pipe.stl").c_str(), 0600), 0);
+  ExpectRefused(dir.File("pipe.stl"), "not a regular file");  // must not block on open
+  ExpectRefused(dir.File("nothing.stl"), "not found");
+}
+
+TEST(MassProperties, TwoBodiesOneInvertedGetTheirSummedVolume) {
+  TempDir dir;
+  const double side = 0.05;
+  WriteText(dir.File("two.stl"), CubesStl({{side, false}, {side, true}}, 0.2));
+  MeshReport report;
+  const TriangleMesh mesh = LoadMesh(dir.File("two.stl"), {}, &report);
+  EXPECT_TRUE(report.watertight());
+  std::string warning;
+  const MassProperties mp = ComputeMassProperties(mesh, &warning);
+  EXPECT_FALSE(mp.from_convex_hull) << warning;
+  EXPECT_NEAR(mp.volume_m3, 2 * side * side * side, 1e-9);
+  EXPECT_NEAR(mp.com_in_object.x(), 0.1, 1e-6);
+  EXPECT_NE(warning.find("1 closed body(ies) wound inwards"), std::string::npos) << warning;
+}
+
+TEST(MassProperties, NestedBodyIsACavityWhateverItsWinding) {
+  TempDir dir;
+  for (bool inner_inverted : {true, false}) {
+    // A 0.1 m box with a 0.05 m box inside it (same centre): a hollow solid.
+    const std::string outer = CubesStl({{0.1, false}}, 0);
+    const std::string inner = CubesStl({{0.05, inner_inverted}}, 0);
+    std::string both = outer.substr(0, 80);
+    const uint32_t n = 24;
+    both.append(reinterpret_cast<const char*>(&n), 4);
+    both += outer.substr(84) + inner.substr(84);
+    WriteText(dir.File("hollow.stl"), both);
+    const MassProperties mp = ComputeMassProperties(LoadMesh(dir.File("hollow.stl"), {}));
+    EXPECT_FALSE(mp.from_convex_hull);
+    EXPECT_NEAR(mp.volume_m3, 0.1 * 0.1 * 0.1 - 0.05 * 0.05 * 0.05, 1e-9) << inner_inverted;
+  }
+}
+
+}  // namespace
+}  // namespace bingrasp
