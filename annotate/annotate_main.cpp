@@ -1,7 +1,12 @@
 // bingrasp-annotate: re-labels scene files (or a whole dataset) from their exact geometry
 // with a gripper file, without re-rendering.
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -52,6 +57,37 @@ std::string ResolveManifestPath(const std::string& manifest, const std::string& 
   }
   throw InputError(scene_path + ": object manifest '" + manifest +
                    "' (from the scene's 'manifest' attribute) does not exist");
+}
+
+// annotate rewrites each scene file in place (temporary file + rename in its folder) and
+// dataset.json: a folder it cannot write is bad input found before any work, not after.
+void CheckWritableBeforeWork(const std::vector<std::string>& scenes, const std::string& dataset) {
+  std::vector<std::string> folders;
+  if (!dataset.empty()) folders.push_back(dataset);
+  for (const std::string& s : scenes) {
+    const fs::path dir = fs::path(s).parent_path();
+    folders.push_back(dir.empty() ? "." : dir.string());
+  }
+  std::sort(folders.begin(), folders.end());
+  folders.erase(std::unique(folders.begin(), folders.end()), folders.end());
+  for (const std::string& dir : folders) {
+    if (::access(dir.c_str(), W_OK | X_OK) != 0) {
+      throw InputError(dir + ": folder is not writable (" + std::strerror(errno) +
+                       "); bingrasp-annotate rewrites the scene files in place");
+    }
+  }
+}
+
+// A scene from bingrasp-reproject --hdf5 carries labels propagated onto a real capture: no
+// objects, no exact geometry to label from.
+void RefuseCaptureScene(const SceneRecord& scene, const std::string& path) {
+  if (!scene.objects.empty()) return;
+  if (scene.generator_version.rfind("bingrasp-reproject", 0) == 0 ||
+      (!scene.views.empty() && scene.views[0].depth_gt.empty())) {
+    throw InputError(path + ": is a capture scene (" + scene.generator_version +
+                     "; labels propagated onto real images) without object geometry: "
+                     "bingrasp-annotate re-labels generated scenes only");
+  }
 }
 
 // Library index of every scene object, by name; refuses changed meshes.
@@ -123,6 +159,8 @@ int Run(const Options& opt) {
   const std::vector<std::string> scenes = ResolveScenePaths(opt.input);
   const bool is_dataset = fs::is_directory(opt.input);
 
+  CheckWritableBeforeWork(scenes, is_dataset ? opt.input : std::string());
+
   RaycastDevice device;
   std::map<std::string, std::unique_ptr<LoadedLibrary>> libraries;
   Tally tally;
@@ -131,11 +169,18 @@ int Run(const Options& opt) {
   for (size_t k = 0; k < scenes.size(); ++k) {
     const std::string& path = scenes[k];
     SceneRecord scene = ReadScene(path);
+    RefuseCaptureScene(scene, path);
     const std::string manifest_path = ResolveManifestPath(scene.manifest_path, path);
     auto& loaded = libraries[manifest_path];
     if (!loaded) {
       loaded = std::make_unique<LoadedLibrary>();
-      loaded->library = LoadAssets(LoadManifest(manifest_path), jobs);
+      try {
+        loaded->library = LoadAssets(LoadManifest(manifest_path), jobs);
+      } catch (const InputError& e) {
+        libraries.erase(manifest_path);
+        throw InputError(path + ": its object manifest " + manifest_path + " (the scene's " +
+                         "'manifest' attribute) cannot be used: " + e.what());
+      }
       loaded->meshes = std::make_unique<RaycastAssets>(BuildRaycastAssets(device, loaded->library));
     }
     const std::vector<int> asset_of_object = MatchObjects(scene, loaded->library, path);

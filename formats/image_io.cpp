@@ -1,6 +1,7 @@
 #include "formats/image_io.h"
 
 #include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <atomic>
@@ -8,7 +9,10 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <opencv2/core.hpp>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -144,16 +148,75 @@ cv::Vec3b LabelColour(uint8_t label) {
   }
 }
 
-cv::Mat ReadAny(const std::string& path, int flags) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw InputError(path + ": image file not found");
+// libpng and libjpeg print their own complaints ("libpng error: Read Error") to stderr
+// before OpenCV returns an empty image. The cheap structural checks below catch truncated
+// and bit-flipped files first (PNG: every chunk inside the file with a matching CRC, up to
+// IEND; JPEG: SOI ... EOI), so the user reads one message, ours.
+void CheckImageBytes(const std::vector<uint8_t>& b, const std::string& context) {
+  static const uint8_t kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  auto be32 = [&](size_t i) {
+    return (uint32_t(b[i]) << 24) | (uint32_t(b[i + 1]) << 16) | (uint32_t(b[i + 2]) << 8) |
+           uint32_t(b[i + 3]);
+  };
+  if (b.size() >= 8 && std::memcmp(b.data(), kPng, 8) == 0) {
+    size_t pos = 8;
+    while (true) {
+      if (pos + 12 > b.size()) throw InputError(context + ": truncated PNG (no IEND chunk)");
+      const uint32_t len = be32(pos);
+      if (len > b.size() - pos - 12) throw InputError(context + ": truncated PNG chunk");
+      const uint32_t crc = static_cast<uint32_t>(crc32(0L, b.data() + pos + 4, len + 4));
+      if (crc != be32(pos + 8 + len)) {
+        throw InputError(context + ": corrupt PNG (CRC mismatch in a '" +
+                         std::string(reinterpret_cast<const char*>(b.data() + pos + 4), 4) +
+                         "' chunk)");
+      }
+      if (std::memcmp(b.data() + pos + 4, "IEND", 4) == 0) return;
+      pos += 12 + len;
+    }
+  }
+  if (b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF) {
+    size_t end = b.size();
+    while (end > 2 && b[end - 1] == 0) --end;  // some writers pad
+    if (end < 4 || b[end - 2] != 0xFF || b[end - 1] != 0xD9) {
+      throw InputError(context + ": truncated JPEG (no end-of-image marker)");
+    }
+    return;
+  }
+  throw InputError(context + ": not a PNG or JPEG image");
+}
+
+void QuietOpenCv() {
+  static const bool done = [] {
+    cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+    return true;
+  }();
+  (void)done;
+}
+
+cv::Mat DecodeChecked(const std::vector<uint8_t>& bytes, int flags, const std::string& context) {
+  CheckImageBytes(bytes, context);
+  QuietOpenCv();
   cv::Mat m;
   try {
-    m = cv::imread(path, flags);
+    m = cv::imdecode(bytes, flags);
   } catch (const cv::Exception&) {
   }
-  if (m.empty()) throw InputError(path + ": cannot decode image (not a PNG/JPEG, or truncated)");
+  if (m.empty()) throw InputError(context + ": cannot decode image (not a PNG/JPEG, or corrupt)");
   return m;
+}
+
+cv::Mat ReadAny(const std::string& path, int flags) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (!fs::exists(st)) throw InputError(path + ": image file not found");
+  if (fs::is_directory(st)) throw InputError(path + ": is a directory, not an image file");
+  if (!fs::is_regular_file(st)) throw InputError(path + ": is not a regular file, not an image");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot read the image file: " + std::strerror(errno));
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                   std::istreambuf_iterator<char>());
+  if (in.bad()) throw InputError(path + ": read error");
+  return DecodeChecked(bytes, flags, path);
 }
 
 }  // namespace
@@ -315,13 +378,7 @@ Image8 FromMat(const cv::Mat& decoded) {
 Image8 ReadImage8(const std::string& path) { return FromMat(ReadAny(path, cv::IMREAD_COLOR)); }
 
 Image8 DecodeImage8(const std::vector<uint8_t>& bytes, const std::string& context) {
-  cv::Mat m;
-  try {
-    m = cv::imdecode(bytes, cv::IMREAD_COLOR);
-  } catch (const cv::Exception&) {
-  }
-  if (m.empty()) throw InputError(context + ": cannot decode image bytes (not PNG/JPEG?)");
-  return FromMat(m);
+  return FromMat(DecodeChecked(bytes, cv::IMREAD_COLOR, context));
 }
 
 }  // namespace bingrasp

@@ -1,5 +1,6 @@
 #include "formats/scene_io.h"
 
+#include <fcntl.h>
 #include <hdf5.h>
 #include <unistd.h>
 #include <zlib.h>
@@ -490,32 +491,79 @@ void WriteContents(hid_t file, const SceneRecord& scene, const std::vector<Image
   }
 }
 
+// Writes `bytes` to a new file `tmp` with plain POSIX calls; on any failure (full disk, file
+// size limit, I/O error) removes it and throws WorkError saying why.
+void WriteBytesToFile(const std::string& tmp, const std::string& path,
+                      const std::vector<uint8_t>& bytes) {
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    throw WorkError(path + ": cannot create the scene file (" + std::strerror(errno) +
+                    "; is the folder writable?)");
+  }
+  size_t done = 0;
+  int err = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      err = n < 0 ? errno : ENOSPC;
+      break;
+    }
+    done += static_cast<size_t>(n);
+  }
+  if (::close(fd) != 0 && err == 0) err = errno;
+  if (err != 0) {
+    ::unlink(tmp.c_str());
+    throw WorkError(path + ": cannot write the scene file (" + std::to_string(bytes.size()) +
+                    " bytes): " + std::strerror(err));
+  }
+}
+
+// The whole file is built in memory (HDF5's core driver, no backing store) and then written
+// with plain calls: HDF5 itself never meets a full disk, so no half-closed HDF5 file is left
+// for the library's exit handler to trip over, and a failed write leaves no temporary file.
+std::vector<uint8_t> BuildFileImage(const SceneRecord& scene, const std::vector<ImageJob>& jobs,
+                                    int level, const std::string& path) {
+  size_t estimate = 1 << 20;
+  for (const ImageJob& job : jobs) estimate += job.chunk.size() + 4096;
+  Hid fapl(H5Pcreate(H5P_FILE_ACCESS));
+  if (H5Pset_fapl_core(fapl.get(), estimate, 0) < 0) throw WorkError(path + ": HDF5 core driver");
+  Hid fcpl(H5Pcreate(H5P_FILE_CREATE));
+  H5Pset_obj_track_times(fcpl.get(), false);
+  Hid file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()));
+  if (!file.valid()) throw WorkError(path + ": cannot create the scene file in memory");
+  WriteContents(file.get(), scene, jobs, level);
+  if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) throw WorkError(path + ": HDF5 flush failed");
+  const ssize_t size = H5Fget_file_image(file.get(), nullptr, 0);
+  if (size <= 0) throw WorkError(path + ": cannot take the HDF5 file image");
+  std::vector<uint8_t> bytes(static_cast<size_t>(size));
+  if (H5Fget_file_image(file.get(), bytes.data(), bytes.size()) != size) {
+    throw WorkError(path + ": cannot take the HDF5 file image");
+  }
+  return bytes;
+}
+
 void WriteSceneImpl(const std::string& path, const SceneRecord& scene,
                     const SceneWriteOptions& options) {
   CheckOptions(options);
   std::vector<ImageJob> jobs = CollectImages(scene);
   CompressAll(&jobs, options);  // outside the HDF5 lock: this is the slow part
 
-  const std::string tmp = TemporaryPathFor(path);
-  std::lock_guard<std::mutex> lock(HdfMutex());
-  SilenceHdf5();
-  try {
-    Hid fcpl(H5Pcreate(H5P_FILE_CREATE));
-    H5Pset_obj_track_times(fcpl.get(), false);
-    Hid file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), H5P_DEFAULT));
-    if (!file.valid()) {
-      throw WorkError(path + ": cannot create the scene file (is the folder writable?)");
+  std::vector<uint8_t> bytes;
+  {
+    std::lock_guard<std::mutex> lock(HdfMutex());
+    SilenceHdf5();
+    try {
+      bytes = BuildFileImage(scene, jobs, options.deflate_level, path);
+    } catch (const std::exception& e) {
+      const std::string what = e.what();
+      if (what.rfind(path, 0) == 0) throw;
+      throw WorkError(path + ": " + what);
     }
-    WriteContents(file.get(), scene, jobs, options.deflate_level);
-    if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) throw WorkError(path + ": flush failed");
-    file.Close();
-  } catch (const std::exception& e) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    const std::string what = e.what();
-    if (what.rfind(path, 0) == 0) throw;
-    throw WorkError(path + ": " + what);
   }
+  jobs.clear();
+  const std::string tmp = TemporaryPathFor(path);
+  WriteBytesToFile(tmp, path, bytes);
   CommitTemporary(tmp, path);
 }
 

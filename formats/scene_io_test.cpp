@@ -303,7 +303,9 @@ TEST(SceneIo, ReaderRefusesInconsistentScenesNamingTheDataset) {
       {"zero width",
        [](SceneRecord* s) {
          s->views[0].intrinsics.width = 0;
-         s->views[0] = ViewRecord{s->views[0].intrinsics};
+         const CameraIntrinsics k = s->views[0].intrinsics;
+         s->views[0] = ViewRecord();
+         s->views[0].intrinsics = k;
        },
        "/views/000: size 0x30"},
   };

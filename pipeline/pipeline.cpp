@@ -329,7 +329,19 @@ int RunGen(const GenCommand& command) {
   for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
   progress.Finish();
-  if (error) std::rethrow_exception(error);
+  if (error) {
+    // The last line says what the folder holds: dataset.json is written for complete runs only.
+    const std::string note = "; dataset.json not written: " + std::to_string(done.load()) + " of " +
+                             std::to_string(num_scenes) + " scene file(s) complete in " +
+                             (out / "scenes").string();
+    try {
+      std::rethrow_exception(error);
+    } catch (const InputError& e) {
+      throw InputError(e.what() + note);
+    } catch (const std::exception& e) {
+      throw WorkError(e.what() + note);
+    }
+  }
 
   DatasetManifest dm;
   dm.generator_version = BingraspVersion();
