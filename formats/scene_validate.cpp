@@ -35,6 +35,10 @@ class Checker {
            "is not a rigid transform (expected an orthonormal rotation with "
            "determinant +1 and last row 0 0 0 1)");
     }
+    // Ray casting runs in float: a translation near 1e38 m would become infinite there.
+    if (pose.topRightCorner<3, 1>().cwiseAbs().maxCoeff() > 1e4) {
+      Fail(dataset, "translates by more than 1e4 m");
+    }
   }
   template <typename T>
   void Raster(const bingrasp::Raster<T>& r, const std::string& dataset, int width, int height,
@@ -64,9 +68,14 @@ void CheckIntrinsics(const Checker& c, const CameraIntrinsics& in, const std::st
     c.Fail(g + "/K", "fx " + Num(K(0, 0)) + ", fy " + Num(K(1, 1)) + ", cx " + Num(K(0, 2)) +
                          ", cy " + Num(K(1, 2)) + ": has a NaN or infinite entry");
   }
-  if (!(K(0, 0) > 0) || !(K(1, 1) > 0)) {
+  // Bounds keep every ray direction K^-1 [u v 1] finite and non-zero in float.
+  constexpr double kMaxPx = 1e7;
+  if (!(K(0, 0) >= 1e-3) || !(K(1, 1) >= 1e-3) || K(0, 0) > kMaxPx || K(1, 1) > kMaxPx) {
     c.Fail(g + "/K", "fx " + Num(K(0, 0)) + ", fy " + Num(K(1, 1)) +
-                         " (expected focal lengths > 0 in pixels)");
+                         " (expected focal lengths > 0 in pixels, within 0.001 .. 1e7)");
+  }
+  if (std::abs(K(0, 1)) > kMaxPx || std::abs(K(0, 2)) > kMaxPx || std::abs(K(1, 2)) > kMaxPx) {
+    c.Fail(g + "/K", "skew or principal point beyond 1e7 pixels");
   }
   if (K(1, 0) != 0 || K(2, 0) != 0 || K(2, 1) != 0 || K(2, 2) != 1) {
     c.Fail(g + "/K", "is not an upper-triangular camera matrix with K[2] = (0 0 1)");
@@ -82,17 +91,18 @@ void CheckObjects(const Checker& c, const SceneRecord& s) {
     const std::string row = "[" + std::to_string(i) + "] (" + o.name + ")";
     if (!std::isfinite(o.mass_kg) || o.mass_kg < 0)
       c.Fail("/objects/mass_kg" + row, Num(o.mass_kg) + " (expected a finite mass >= 0)");
-    if (!std::isfinite(o.scale) || !(o.scale > 0))
-      c.Fail("/objects/scale" + row, Num(o.scale) + " (expected a finite scale > 0)");
+    if (!std::isfinite(o.scale) || !(o.scale > 0) || o.scale > 1e3)
+      c.Fail("/objects/scale" + row, Num(o.scale) + " (expected a scale > 0, at most 1000)");
     c.Pose(o.world_from_object, "/objects/world_from_object" + row);
   }
   const Eigen::Vector3d& inner = s.bin.inner_size_m;
-  if (!inner.allFinite() || !(inner.minCoeff() > 0)) {
+  if (!inner.allFinite() || !(inner.minCoeff() > 0) || inner.maxCoeff() > 100) {
     c.Fail("/bin/inner_size", Num(inner.x()) + " " + Num(inner.y()) + " " + Num(inner.z()) +
-                                  " (expected finite sizes > 0 in metres)");
+                                  " (expected sizes > 0, at most 100 m)");
   }
-  if (!std::isfinite(s.bin.wall_thickness_m) || s.bin.wall_thickness_m < 0) {
-    c.Fail("/bin/wall_thickness", Num(s.bin.wall_thickness_m) + " (expected finite >= 0)");
+  if (!std::isfinite(s.bin.wall_thickness_m) || s.bin.wall_thickness_m < 0 ||
+      s.bin.wall_thickness_m > 10) {
+    c.Fail("/bin/wall_thickness", Num(s.bin.wall_thickness_m) + " (expected 0 .. 10 m)");
   }
   c.Pose(s.bin.world_from_bin, "/bin/world_from_bin");
 }

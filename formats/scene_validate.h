@@ -12,7 +12,8 @@ namespace bingrasp {
 // Throws InputError "<path>: <dataset>: <what is wrong> (expected ...)" for the first
 // problem found. With `images` false only metadata is checked (rasters were not read).
 // Rules: at least one view; every view has width, height in 1..65535, K finite with fx, fy
-// > 0 and last row (0 0 1), finite distortion, a rigid world_from_cam; rgb and depth
+// in 0.001 .. 1e7 px and last row (0 0 1), finite distortion, a rigid world_from_cam within
+// 1e4 m of the origin (rays are cast in float); rgb and depth
 // present; depth_gt, instance, normals and material present in every view or in none
 // (a capture scene from bingrasp-reproject has none), and present when the scene has
 // objects; every raster H x W of its view; instance ids <= the object count; object and bin
