@@ -118,48 +118,60 @@ void ParallelRows(int rows, int threads, const std::function<void(int, int)>& bo
   if (error) std::rethrow_exception(error);
 }
 
-SurfaceMap CastPrimary(const SceneGeometry& geometry, const CameraIntrinsics& intrinsics,
-                       const Eigen::Matrix4d& world_from_cam, ApproachReference approach,
-                       int threads) {
-  if (intrinsics.width <= 0 || intrinsics.height <= 0) {
-    throw InputError("CastPrimary: the view has no image size");
+SurfaceMap SurfaceFromPrimary(PrimaryCast&& cast, const CameraIntrinsics& intrinsics,
+                              const Eigen::Matrix4d& world_from_cam, ApproachReference approach) {
+  if (cast.width != intrinsics.width || cast.height != intrinsics.height ||
+      cast.hits.size() != static_cast<size_t>(cast.width) * cast.height ||
+      cast.point_world.size() != cast.hits.size()) {
+    throw WorkError("annotate: the primary hits do not match the view's image size");
   }
   SurfaceMap map;
-  map.width = intrinsics.width;
-  map.height = intrinsics.height;
+  map.width = cast.width;
+  map.height = cast.height;
   map.world_from_cam = world_from_cam;
   map.intrinsics = intrinsics;
   const Eigen::Matrix3d world_from_cam_rot = world_from_cam.topLeftCorner<3, 3>();
   map.reference_approach_world = approach == ApproachReference::kCameraAxis
                                      ? Eigen::Vector3d(world_from_cam_rot.col(2).normalized())
                                      : Eigen::Vector3d(-Eigen::Vector3d::UnitZ());
-  const size_t n = static_cast<size_t>(map.width) * map.height;
-  map.hits.resize(n);
-  map.point_world.assign(n, Eigen::Vector3f::Zero());
-  const Eigen::Vector3f origin = world_from_cam.topRightCorner<3, 1>().cast<float>();
-  ParallelRows(map.height, threads, [&](int row_begin, int row_end) {
-    std::vector<Ray> rays;
-    std::vector<RayHit> hits;
-    for (int v = row_begin; v < row_end; ++v) {
-      rays.clear();
-      for (int u = 0; u < map.width; ++u) {
-        const Eigen::Vector3d d_cam((u - intrinsics.cx()) / intrinsics.fx(),
-                                    (v - intrinsics.cy()) / intrinsics.fy(), 1.0);
-        Ray ray;
-        ray.origin = origin;
-        ray.dir = (world_from_cam_rot * d_cam).normalized().cast<float>();
-        rays.push_back(ray);
-      }
-      geometry.raycast.IntersectMany(rays, &hits);
-      for (int u = 0; u < map.width; ++u) {
-        const size_t i = static_cast<size_t>(v) * map.width + u;
-        map.hits[i] = hits[u];
-        if (hits[u].hit()) map.point_world[i] = origin + hits[u].t * rays[u].dir;
-      }
-    }
-  });
+  map.hits = std::move(cast.hits);
+  map.point_world = std::move(cast.point_world);
   return map;
 }
+
+SurfaceMap CastPrimary(const SceneGeometry& geometry, const CameraIntrinsics& intrinsics,
+                       const Eigen::Matrix4d& world_from_cam, ApproachReference approach,
+                       int threads) {
+  if (intrinsics.width <= 0 || intrinsics.height <= 0) {
+    throw InputError("CastPrimary: the view has no image size");
+  }
+  return SurfaceFromPrimary(CastPrimaryRays(geometry, intrinsics, world_from_cam, threads),
+                            intrinsics, world_from_cam, approach);
+}
+
+namespace {
+
+// view->normals: the normal the labels use at every hit pixel, camera frame.
+void StoreLabelNormals(const SceneGeometry& geometry, const AnnotateOptions& options,
+                       const SurfaceMap& surface, ViewRecord* view) {
+  const int w = surface.width, h = surface.height;
+  view->normals = Raster<float>(w, h, 3, 0.0f);
+  const Eigen::Vector3d cam_centre = surface.world_from_cam.topRightCorner<3, 1>();
+  const Eigen::Matrix3d cam_from_world_rot =
+      surface.world_from_cam.topLeftCorner<3, 3>().transpose();
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const RayHit& hit = surface.at(u, v);
+      if (!hit.hit()) continue;
+      const Eigen::Vector3d p = surface.point_world[static_cast<size_t>(v) * w + u].cast<double>();
+      const Eigen::Vector3d n = cam_from_world_rot * SurfaceNormalAt(geometry, options, hit,
+                                                                     (p - cam_centre).normalized());
+      for (int k = 0; k < 3; ++k) view->normals.at(u, v, k) = static_cast<float>(n[k]);
+    }
+  }
+}
+
+}  // namespace
 
 // annotate.invalid_depth: ignore (annotate.h).
 void IgnoreInvalidDepth(ViewRecord* view) {
@@ -199,10 +211,14 @@ void IgnoreInvalidDepth(ViewRecord* view) {
 
 void AnnotateView(const SceneGeometry& geometry, const GripperModel& gripper,
                   const AnnotateOptions& options, int threads, ViewRecord* view,
-                  const SweepIndex* sweep_index) {
+                  const SweepIndex* sweep_index, PrimaryCast* primary) {
   options.Check();
-  const SurfaceMap surface =
-      CastPrimary(geometry, view->intrinsics, view->world_from_cam, options.approach, threads);
+  const SurfaceMap surface = primary != nullptr
+                                 ? SurfaceFromPrimary(std::move(*primary), view->intrinsics,
+                                                      view->world_from_cam, options.approach)
+                                 : CastPrimary(geometry, view->intrinsics, view->world_from_cam,
+                                               options.approach, threads);
+  StoreLabelNormals(geometry, options, surface, view);
   if (options.suction)
     LabelSuction(geometry, gripper, options, surface, threads, view, sweep_index);
   if (options.finger) LabelFinger(geometry, gripper, options, surface, threads, view);
@@ -211,11 +227,17 @@ void AnnotateView(const SceneGeometry& geometry, const GripperModel& gripper,
 }
 
 void AnnotateScene(const SceneGeometry& geometry, const GripperModel& gripper,
-                   const AnnotateOptions& options, int threads, SceneRecord* scene) {
+                   const AnnotateOptions& options, int threads, SceneRecord* scene,
+                   std::vector<PrimaryCast>* primaries) {
+  if (primaries != nullptr && primaries->size() != scene->views.size()) {
+    throw WorkError("annotate: " + std::to_string(primaries->size()) + " primary casts for " +
+                    std::to_string(scene->views.size()) + " views");
+  }
   std::unique_ptr<SweepIndex> index;
   if (options.suction && !scene->views.empty()) index = std::make_unique<SweepIndex>(geometry);
-  for (ViewRecord& view : scene->views) {
-    AnnotateView(geometry, gripper, options, threads, &view, index.get());
+  for (size_t k = 0; k < scene->views.size(); ++k) {
+    AnnotateView(geometry, gripper, options, threads, &scene->views[k], index.get(),
+                 primaries != nullptr ? &(*primaries)[k] : nullptr);
   }
 }
 

@@ -7,6 +7,7 @@
 
 #include "annotate/gripper.h"
 #include "formats/scene.h"
+#include "geometry/primary_cast.h"
 #include "geometry/scene_geometry.h"
 
 namespace bingrasp {
@@ -48,8 +49,9 @@ struct AnnotateOptions {
   void Check() const;
 };
 
-// What lies under every pixel of a view, from exact geometry (one primary ray per pixel
-// centre, packets of 16, all threads).
+// What lies under every pixel of a view, from exact geometry: the renderer's primary hits
+// (gen/render.h PrimaryCast, shared with the rendered instance and depth_gt maps, or cast
+// again by the same code, bit-identical), so a label is 0 exactly where instance is 0.
 struct SurfaceMap {
   int width = 0;
   int height = 0;
@@ -64,20 +66,28 @@ struct SurfaceMap {
 SurfaceMap CastPrimary(const SceneGeometry& geometry, const CameraIntrinsics& intrinsics,
                        const Eigen::Matrix4d& world_from_cam, ApproachReference approach,
                        int threads);
+// The SurfaceMap of a view from the primary hits its render cast (moved from `cast`).
+SurfaceMap SurfaceFromPrimary(PrimaryCast&& cast, const CameraIntrinsics& intrinsics,
+                              const Eigen::Matrix4d& world_from_cam, ApproachReference approach);
 
 // Writes labels/suction, labels/suction_mode, scores/suction_seal, scores/suction_wrench,
 // labels/finger, labels/finger_angles, labels/finger_push, scores/finger_width,
 // scores/finger_depth and labels/region into `view` (replacing earlier ones).
+// Also writes view->normals: the normal the labels use (SurfaceNormalAt, camera frame) at
+// every hit pixel, so the stored map is the one behind the labels.
 // `sweep_index`: the scene's (annotate/sweep.h), shared by its views; null builds one.
+// `primary`: the view's render primary hits (moved from; null: cast again, identically).
 void AnnotateView(const SceneGeometry& geometry, const GripperModel& gripper,
                   const AnnotateOptions& options, int threads, ViewRecord* view,
-                  const SweepIndex* sweep_index = nullptr);
+                  const SweepIndex* sweep_index = nullptr, PrimaryCast* primary = nullptr);
 // annotate.invalid_depth: ignore on a labelled view: object pixels without sensor depth get
 // suction and finger label 255 (and no mode, angles or push). AnnotateView calls it.
 void IgnoreInvalidDepth(ViewRecord* view);
 // AnnotateView for every view of `scene` (geometry built once from it, reused per view).
+// `primaries`: one per view from RenderView (moved from), or null.
 void AnnotateScene(const SceneGeometry& geometry, const GripperModel& gripper,
-                   const AnnotateOptions& options, int threads, SceneRecord* scene);
+                   const AnnotateOptions& options, int threads, SceneRecord* scene,
+                   std::vector<PrimaryCast>* primaries = nullptr);
 
 // Runs body(row_begin, row_end) over [0, rows) in interleaved chunks on `threads` threads
 // (<= 0: all cores). Results must not depend on which thread ran a row.

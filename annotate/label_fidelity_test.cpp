@@ -2,10 +2,15 @@
 // lip, refinement that never copies across a verdict change, whole-pad finger contacts, the
 // invalid-depth policy. Each case is analytic: its answer follows from the geometry alone.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <string>
+#include <vector>
 
 #include "annotate/annotate.h"
 #include "annotate/finger.h"
@@ -14,6 +19,7 @@
 #include "annotate/test_scenes.h"
 #include "formats/config.h"
 #include "formats/labels.h"
+#include "formats/mesh.h"
 #include "formats/primitives.h"
 
 namespace bingrasp {
@@ -243,6 +249,87 @@ TEST(FingerPad, ContactsJustAboveTheTipCountABlockOnAThinTurnedFootFails) {
   EXPECT_GT(top_pixels, 200);
   EXPECT_EQ(near_x_bins, 0) << "bins 5-7 pass on " << near_x_bins << " of " << top_pixels
                             << " pixels: the foot's faces under the pad were not probed";
+}
+
+// ---- format-independent labels (item 10) ----
+
+// A minimal glTF 2.0 (positions and indices in a .bin beside it).
+void WriteGltf(const std::string& path, const TriangleMesh& mesh) {
+  const std::string bin_name = std::filesystem::path(path).stem().string() + ".bin";
+  std::ofstream bin(std::filesystem::path(path).parent_path() / bin_name, std::ios::binary);
+  Eigen::Vector3f lo = mesh.bbox_min_m(), hi = mesh.bbox_max_m();
+  for (const Eigen::Vector3f& p : mesh.positions_m)
+    bin.write(reinterpret_cast<const char*>(p.data()), 12);
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t i = static_cast<uint32_t>(t[k]);
+      bin.write(reinterpret_cast<const char*>(&i), 4);
+    }
+  }
+  const size_t pos_bytes = 12 * mesh.positions_m.size(), idx_bytes = 12 * mesh.triangles.size();
+  std::ofstream out(path);
+  out.precision(9);
+  out << "{\"asset\":{\"version\":\"2.0\"},\"scene\":0,\"scenes\":[{\"nodes\":[0]}],"
+      << "\"nodes\":[{\"mesh\":0}],\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},"
+      << "\"indices\":1}]}],\"buffers\":[{\"byteLength\":" << pos_bytes + idx_bytes << ",\"uri\":\""
+      << bin_name << "\"}],\"bufferViews\":[{\"buffer\":0,\"byteOffset\":0,"
+      << "\"byteLength\":" << pos_bytes
+      << ",\"target\":34962},{\"buffer\":0,\"byteOffset\":" << pos_bytes
+      << ",\"byteLength\":" << idx_bytes << ",\"target\":34963}],\"accessors\":["
+      << "{\"bufferView\":0,\"componentType\":5126,\"count\":" << mesh.positions_m.size()
+      << ",\"type\":\"VEC3\",\"min\":[" << lo.x() << "," << lo.y() << "," << lo.z() << "],\"max\":["
+      << hi.x() << "," << hi.y() << "," << hi.z() << "]},{\"bufferView\":1,"
+      << "\"componentType\":5125,\"count\":" << 3 * mesh.triangles.size()
+      << ",\"type\":\"SCALAR\"}]}";
+}
+
+TEST(FormatIndependence, ObjStlPlyAndGltfCopiesOfAMeshLabelIdentically) {
+  const char* dir = std::getenv("BINGRASP_SOURCE_DIR");
+  const std::string source = std::string(dir != nullptr ? dir : ".") + "/samples/meshes/";
+  const std::filesystem::path tmp =
+      std::filesystem::temp_directory_path() / ("bingrasp_formats_" + std::to_string(getpid()));
+  std::filesystem::create_directories(tmp);
+  MeshLoadOptions load;
+  const TriangleMesh stl = LoadMesh(source + "tennis_ball.stl", load);
+  const TriangleMesh bowl = LoadMesh(source + "cereal_bowl.obj", load);
+  MeshWriteOptions write;
+  write.digits = 9;  // float32 coordinates round-trip exactly
+  std::vector<std::pair<std::string, std::string>> copies;  // (ball, bowl) files per format
+  for (const std::string ext : {"obj", "stl", "ply", "gltf"}) {
+    const std::string ball = (tmp / ("ball." + ext)).string(),
+                      cup = (tmp / ("bowl." + ext)).string();
+    for (const auto& [path, mesh] : {std::make_pair(ball, &stl), std::make_pair(cup, &bowl)}) {
+      if (ext == "obj") WriteMeshObj(path, *mesh, write, false);
+      if (ext == "stl") WriteMeshStl(path, *mesh, write);
+      if (ext == "ply") WriteMeshPly(path, *mesh, write);
+      if (ext == "gltf") WriteGltf(path, *mesh);
+    }
+    copies.emplace_back(ball, cup);
+  }
+  std::vector<ViewRecord> labelled;
+  for (const auto& [ball_path, bowl_path] : copies) {
+    const TriangleMesh ball = LoadMesh(ball_path, load), cup = LoadMesh(bowl_path, load);
+    // Welded by position whatever the format: the STL's per-face corners are one vertex.
+    EXPECT_LT(ball.positions_m.size(), 2 * ball.triangles.size()) << ball_path;
+    TestScene scene;
+    scene.Add("ball", ball, 0.06, Translation(-0.03, 0, -ball.bbox_min_m().z()));
+    scene.Add("bowl", cup, 0.2, Translation(0.06, 0.01, -cup.bbox_min_m().z()));
+    const SceneGeometry& g = scene.Build();
+    ViewRecord view = TopDownView({0, 0, 0.4}, 160, 120, 240.0);
+    AnnotateView(g, GripperModel(), AnnotateOptions(), 2, &view);
+    labelled.push_back(std::move(view));
+  }
+  for (size_t k = 1; k < labelled.size(); ++k) {
+    for (const char* name : {"suction", "suction_mode", "finger"}) {
+      EXPECT_EQ(labelled[k].labels_u8.at(name).data, labelled[0].labels_u8.at(name).data)
+          << name << ": " << copies[k].first << " vs " << copies[0].first;
+    }
+    EXPECT_EQ(labelled[k].labels_u16.at("finger_angles").data,
+              labelled[0].labels_u16.at("finger_angles").data)
+        << copies[k].first;
+    EXPECT_EQ(labelled[k].normals.data, labelled[0].normals.data) << copies[k].first;
+  }
+  std::filesystem::remove_all(tmp);
 }
 
 }  // namespace

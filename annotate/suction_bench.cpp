@@ -60,22 +60,6 @@ void Fill(TestScene* scene) {
   }
 }
 
-// 20 objects of a manifest, upright on the floor and on a second layer above it (not
-// physically settled: a benchmark and demo scene, not training data).
-void FillFromManifest(const AssetLibrary& library, TestScene* scene) {
-  RandomStream rng(7, 0, "bench-suction-manifest");
-  for (int i = 0; i < 20; ++i) {
-    const Asset& asset = library.assets[i % library.assets.size()];
-    const double yaw = rng.Uniform(-3.14159, 3.14159);
-    const Eigen::Matrix3d r = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    const int cell = i % 10;
-    const double x = -0.15 + 0.1 * (cell % 4) + rng.Uniform(-0.01, 0.01);
-    const double y = -0.1 + 0.1 * (cell / 4) + rng.Uniform(-0.01, 0.01);
-    const double base = -asset.mesh.bbox_min_m().z() + (i < 10 ? 0.0 : 0.12);
-    scene->AddAsset(asset, Pose(r, {x, y, base}));
-  }
-}
-
 // The view's image layers from exact geometry (grey Lambert shading for rgb), so the
 // scene file is complete for ReadScene and --preview.
 void FillImages(const SceneGeometry& geometry, ViewRecord* view) {
@@ -144,7 +128,7 @@ int main(int argc, char** argv) {
   AssetLibrary library;
   if (!objects_path.empty()) {
     library = LoadAssets(LoadManifest(objects_path));
-    FillFromManifest(library, &scene);
+    testing_scenes::FillFromManifest(library, &scene);
   } else {
     Fill(&scene);
   }

@@ -11,6 +11,7 @@
 #include "formats/assets.h"
 #include "formats/mass_properties.h"
 #include "formats/primitives.h"
+#include "formats/random.h"
 #include "formats/scene.h"
 #include "geometry/scene_geometry.h"
 
@@ -102,6 +103,22 @@ class TestScene {
   SceneRecord record_;
   std::unique_ptr<SceneGeometry> geometry_;
 };
+
+// 20 objects of a manifest, upright on the floor and on a second layer above it (not
+// physically settled: a benchmark and test scene, not training data).
+inline void FillFromManifest(const AssetLibrary& library, TestScene* scene) {
+  RandomStream rng(7, 0, "bench-suction-manifest");
+  for (int i = 0; i < 20; ++i) {
+    const Asset& asset = library.assets[i % library.assets.size()];
+    const double yaw = rng.Uniform(-3.14159, 3.14159);
+    const Eigen::Matrix3d r = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const int cell = i % 10;
+    const double x = -0.15 + 0.1 * (cell % 4) + rng.Uniform(-0.01, 0.01);
+    const double y = -0.1 + 0.1 * (cell / 4) + rng.Uniform(-0.01, 0.01);
+    const double base = -asset.mesh.bbox_min_m().z() + (i < 10 ? 0.0 : 0.12);
+    scene->AddAsset(asset, Pose(r, {x, y, base}));
+  }
+}
 
 // A cylinder of radius r and length len lying along world x, axis at height r, centred at
 // (x, y).

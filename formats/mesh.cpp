@@ -97,9 +97,9 @@ std::vector<fs::path> MaterialFolders(const fs::path& mesh_path) {
   return folders;
 }
 
-// Per-corner normals for files without them: the area-weighted normals of the faces around
-// a corner's position that meet its face at less than 45 deg, so a box keeps sharp edges
-// while a lathe or a scan stays smooth. Corners are split first; WeldIdentical rejoins them.
+// Per-corner normals (for every file, whatever normals it carries): the area-weighted normals of
+// the faces around a corner's position that meet its face at less than 45 deg, so a box keeps sharp
+// edges while a lathe or a scan stays smooth. Corners are split first; WeldIdentical rejoins them.
 void ComputeNormalsInPlace(TriangleMesh* mesh) {
   TriangleMesh& m = *mesh;
   std::vector<Eigen::Vector3f> positions;
@@ -371,21 +371,18 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options, M
   // Every mesh of the node tree, in the root frame.
   std::vector<std::pair<unsigned, aiMatrix4x4>> instances;
   CollectMeshes(scene, scene->mRootNode, aiMatrix4x4(), &instances);
-  bool any_uv = false, all_normals = true;
+  bool any_uv = false;
   for (const auto& [index, m] : instances) {
     if (index >= scene->mNumMeshes) throw InputError(path + ": node refers to a missing mesh");
     const aiMesh* am = scene->mMeshes[index];
     if (!(am->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
     if (am->HasTextureCoords(0)) any_uv = true;
-    if (!am->HasNormals()) all_normals = false;
   }
   const double s = options.metres_per_unit;
   for (const auto& [index, m] : instances) {
     const aiMesh* am = scene->mMeshes[index];
     if (!(am->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
     const int base = static_cast<int>(mesh.positions_m.size());
-    aiMatrix3x3 normal_m = aiMatrix3x3(m);
-    normal_m.Inverse().Transpose();
     for (unsigned v = 0; v < am->mNumVertices; ++v) {
       const aiVector3D p = m * am->mVertices[v];
       if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
@@ -396,16 +393,6 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options, M
       }
       mesh.positions_m.emplace_back(static_cast<float>(p.x * s), static_cast<float>(p.y * s),
                                     static_cast<float>(p.z * s));
-      if (all_normals) {
-        aiVector3D n = normal_m * am->mNormals[v];
-        const float len = n.Length();
-        if (std::isfinite(len) && len > 0) {
-          n /= len;
-        } else {
-          n = aiVector3D(0, 0, 1);
-        }
-        mesh.normals.emplace_back(n.x, n.y, n.z);
-      }
       if (any_uv) {
         if (am->HasTextureCoords(0)) {
           const aiVector3D& t = am->mTextureCoords[0][v];
@@ -460,7 +447,11 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options, M
     }
     mesh.materials = std::move(used);
   }
-  if (!all_normals) ComputeNormalsInPlace(&mesh);
+  // Normals from the positions for every format, never the file's: STL carries only facet
+  // normals (assimp hands them out as vertex normals), OBJ/PLY/glTF may carry any or none, so
+  // trusting them made labels depend on the file format. Corners at one position are welded
+  // for this (ComputeNormalsInPlace), so copies of a mesh in any format load identically.
+  ComputeNormalsInPlace(&mesh);
   WeldIdentical(&mesh);
   // Drop vertices no triangle uses (degenerate drops leave some behind).
   {

@@ -18,8 +18,6 @@
 namespace bingrasp {
 namespace {
 
-constexpr int kBlock = 32;  // block side, pixels: the unit of work of one thread
-constexpr int kTile = 4;    // tile side, pixels: one 16-ray packet
 constexpr int kBandRows = 16;
 constexpr float kSurfaceOffsetM = 1e-4f;  // lifts secondary rays off their surface
 
@@ -28,60 +26,12 @@ double MsSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-struct Camera {
-  Eigen::Matrix3f world_from_cam_rot;
-  Eigen::Vector3f eye;
-  float fx, fy, cx, cy;
-  int width, height;
+// The primary rays and their block/tile layout are geometry/primary_cast.h's, so that
+// annotate casting the same view again gets the very same hits.
+using Camera = PinholeRays;
+using Block = PixelBlock;
 
-  explicit Camera(const ViewPose& pose) {
-    world_from_cam_rot = pose.world_from_cam.topLeftCorner<3, 3>().cast<float>();
-    eye = pose.world_from_cam.topRightCorner<3, 1>().cast<float>();
-    const CameraIntrinsics& k = pose.intrinsics;
-    fx = static_cast<float>(k.fx());
-    fy = static_cast<float>(k.fy());
-    cx = static_cast<float>(k.cx());
-    cy = static_cast<float>(k.cy());
-    width = k.width;
-    height = k.height;
-  }
-  // The pixel centre's ray (world) and the camera-z of its unit direction (z-depth = t dz).
-  void PixelRay(int u, int v, Ray* ray, float* dz) const {
-    const Eigen::Vector3f d_cam((u - cx) / fx, (v - cy) / fy, 1.0f);
-    const float inv = 1.0f / d_cam.norm();
-    ray->origin = eye;
-    ray->dir = world_from_cam_rot * (d_cam * inv);
-    ray->tmin = 0.0f;
-    ray->tmax = std::numeric_limits<float>::infinity();
-    *dz = inv;
-  }
-};
-
-struct Block {
-  int u0, v0, u1, v1;
-};
-
-std::vector<Block> MakeBlocks(int width, int height) {
-  std::vector<Block> blocks;
-  for (int v = 0; v < height; v += kBlock) {
-    for (int u = 0; u < width; u += kBlock) {
-      blocks.push_back({u, v, std::min(width, u + kBlock), std::min(height, v + kBlock)});
-    }
-  }
-  return blocks;
-}
-
-// Pixels of a block tile by tile, so that consecutive 16 rays form a 4 x 4 packet.
-void BlockPixels(const Block& b, std::vector<std::pair<int, int>>* pixels) {
-  pixels->clear();
-  for (int tv = b.v0; tv < b.v1; tv += kTile) {
-    for (int tu = b.u0; tu < b.u1; tu += kTile) {
-      for (int v = tv; v < std::min(b.v1, tv + kTile); ++v) {
-        for (int u = tu; u < std::min(b.u1, tu + kTile); ++u) pixels->emplace_back(u, v);
-      }
-    }
-  }
-}
+std::vector<Block> MakeBlocks(int width, int height) { return MakePixelBlocks(width, height); }
 
 void CheckView(const SceneGeometry& geometry, const ViewPose& pose) {
   const CameraIntrinsics& k = pose.intrinsics;
@@ -264,7 +214,7 @@ void PrimaryPass(const SceneGeometry& geometry, const Camera& cam, const Block& 
 void RenderDepthInstance(const SceneGeometry& geometry, const ViewPose& pose, int threads,
                          Raster<float>* depth_gt, Raster<uint16_t>* instance, bool single_ray) {
   CheckView(geometry, pose);
-  const Camera cam(pose);
+  const Camera cam(pose.intrinsics, pose.world_from_cam);
   *depth_gt = Raster<float>(cam.width, cam.height, 1, 0.0f);
   *instance = Raster<uint16_t>(cam.width, cam.height, 1, 0);
   const std::vector<Block> blocks = MakeBlocks(cam.width, cam.height);
@@ -287,14 +237,14 @@ void RenderDepthInstance(const SceneGeometry& geometry, const ViewPose& pose, in
 void RenderView(const SceneGeometry& geometry, const RenderAppearance& appearance,
                 const ViewPose& pose, const RenderOptions& options, const SensorOptions& sensor,
                 uint64_t seed, int64_t scene_index, int view_index, int threads, ViewRecord* out,
-                RenderTimings* timings) {
+                RenderTimings* timings, PrimaryCast* primary) {
   CheckView(geometry, pose);
   if (appearance.objects.size() != geometry.objects.size()) {
     throw WorkError("render: the appearance was sampled for another scene (" +
                     std::to_string(appearance.objects.size()) + " objects, scene has " +
                     std::to_string(geometry.objects.size()) + ")");
   }
-  const Camera cam(pose);
+  const Camera cam(pose.intrinsics, pose.world_from_cam);
   const int W = cam.width, H = cam.height;
   out->intrinsics = pose.intrinsics;
   out->intrinsics.distortion = {0, 0, 0, 0, 0};
@@ -303,6 +253,7 @@ void RenderView(const SceneGeometry& geometry, const RenderAppearance& appearanc
   ResetRaster<uint16_t>(&out->instance, W, H, 1, 0);
   ResetRaster<float>(&out->normals, W, H, 3, 0.0f);
   ResetRaster<uint8_t>(&out->material, W, H, 1, kMaterialNone);
+  if (primary != nullptr) ResetPrimaryCast(W, H, primary);
   // Scratch of the calling thread, reused view after view. (A reference, so the worker
   // lambdas see the caller's buffers, not their own thread's.)
   thread_local ViewBuffers caller_buffers;
@@ -339,6 +290,7 @@ void RenderView(const SceneGeometry& geometry, const RenderAppearance& appearanc
     thread_local std::vector<Surface> surfaces;
     const auto t0 = Clock::now();
     PrimaryPass(geometry, cam, blocks[bi], false, &pixels, &rays, &dz, &hits);
+    if (primary != nullptr) StorePrimaryHits(pixels, rays, hits, primary);
     const size_t n = pixels.size();
     states.assign(n, PixelState());
     surfaces.resize(n);

@@ -17,6 +17,7 @@
 #include "formats/scene.h"
 #include "gen/camera_sampler.h"
 #include "gen/sensor.h"
+#include "geometry/primary_cast.h"
 #include "geometry/scene_geometry.h"
 
 namespace bingrasp {
@@ -111,7 +112,7 @@ struct RenderTimings {
 void RenderView(const SceneGeometry& geometry, const RenderAppearance& appearance,
                 const ViewPose& pose, const RenderOptions& render, const SensorOptions& sensor,
                 uint64_t seed, int64_t scene_index, int view_index, int threads, ViewRecord* out,
-                RenderTimings* timings = nullptr);
+                RenderTimings* timings = nullptr, PrimaryCast* primary = nullptr);  // primary: its hits
 
 // Geometry only (depth_gt, instance; no RGB, no noise): the cheapest pass, for labels-only
 // uses and for the benchmark. `single_ray` uses rtcIntersect1 instead of 16-wide packets

@@ -168,17 +168,19 @@ SceneRecord ProcessScene(const GenContext& context, int64_t scene_index, StageTi
     local.geometry_s = NowS() - t0;
     RenderTimings render_ms;
     scene.views.resize(poses.size());
+    // Kept for the labeler only: one primary cast per view serves render and labels.
+    std::vector<PrimaryCast> primaries(context.labels ? poses.size() : 0);
     for (size_t k = 0; k < poses.size(); ++k) {
       RenderView(*geometry, appearance, poses[k], config.render, config.sensor, config.dataset.seed,
                  scene_index, static_cast<int>(k), context.threads_per_scene, &scene.views[k],
-                 &render_ms);
+                 &render_ms, context.labels ? &primaries[k] : nullptr);
     }
     local.render_s = 1e-3 * (render_ms.raycast_ms + render_ms.shading_ms + render_ms.post_ms);
     local.noise_s = 1e-3 * render_ms.sensor_ms;
     if (context.labels) {
       t0 = NowS();
       AnnotateScene(*geometry, context.labels->gripper, context.labels->options,
-                    context.threads_per_scene, &scene);
+                    context.threads_per_scene, &scene, &primaries);
       local.labels_s = NowS() - t0;
     }
   }

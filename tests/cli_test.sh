@@ -262,6 +262,22 @@ PY
       fail "15 mm re-label compared pixel by pixel" "$out"
     fi
   fi
+  if python_h5py "label 0 <=> instance 0"; then
+    # Labels come from the primary hits behind the instance map (one cast, shared): on every
+    # view, from gen and after re-labelling, a label is background exactly where instance is 0.
+    if /usr/bin/python3 - "$scene" "$tmp/gen/same/scenes/scene_000000.h5" "$tmp/gen/cup15/scenes/scene_000000.h5" <<'PY'
+import sys, h5py, numpy as np
+for path in sys.argv[1:]:
+    with h5py.File(path, "r") as f:
+        for name, v in f["views"].items():
+            inst = v["instance"][()] > 0
+            for label in ("suction", "finger"):
+                l = v["labels/" + label][()]
+                bad = int(((l != 0) != inst).sum())
+                assert bad == 0, f"{path} view {name} {label}: {bad} pixels break label 0 <=> instance 0"
+PY
+    then pass "label 0 <=> instance 0 on every view (gen and re-labelled)"; else fail "label 0 <=> instance 0"; fi
+  fi
 
   sed 's/views: 2/viewz: 2/' "$cfg" >"$tmp/gen/typo.yaml"
   expect_exit 2 "gen with a typo in the config" "$gen" --config "$tmp/gen/typo.yaml" --out "$tmp/gen/t"
