@@ -9,6 +9,7 @@
 
 #include "formats/error.h"
 #include "formats/image_io.h"
+#include "formats/scene_io.h"
 
 namespace fs = std::filesystem;
 
@@ -18,6 +19,24 @@ std::string SceneFileName(int64_t scene_index) {
   char buf[64];
   std::snprintf(buf, sizeof(buf), "scenes/scene_%06lld.h5", static_cast<long long>(scene_index));
   return buf;
+}
+
+std::string SidecarFileName(int64_t scene_index) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "scene_%06lld.labels.h5", static_cast<long long>(scene_index));
+  return buf;
+}
+
+int64_t SceneIndexOfFile(const std::string& path) {
+  const std::string name = fs::path(path).filename().string();
+  if (name.size() == 15 && name.rfind("scene_", 0) == 0 && name.substr(12) == ".h5" &&
+      std::all_of(name.begin() + 6, name.begin() + 12,
+                  [](char c) { return c >= '0' && c <= '9'; })) {
+    return std::stoll(name.substr(6, 6));
+  }
+  SceneReadOptions meta;
+  meta.images = false;
+  return ReadScene(path, meta).scene_index;
 }
 
 void WriteDatasetManifest(const std::string& dataset_dir, const DatasetManifest& m) {
@@ -45,18 +64,7 @@ void WriteDatasetManifest(const std::string& dataset_dir, const DatasetManifest&
     for (auto it = extra.begin(); it != extra.end(); ++it) j[it.key()] = it.value();
   }
   const std::string path = (fs::path(dataset_dir) / "dataset.json").string();
-  const std::string tmp = TemporaryPathFor(path);
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << j.dump(2) << "\n";
-    out.close();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw WorkError(path + ": cannot write (is the folder writable?)");
-    }
-  }
-  CommitTemporary(tmp, path);
+  WriteFileAtomic(path, j.dump(2) + "\n");
 }
 
 DatasetManifest ReadDatasetManifest(const std::string& dataset_dir) {

@@ -24,6 +24,11 @@ struct DatasetManifest {
 // "scenes/scene_000042.h5"
 std::string SceneFileName(int64_t scene_index);
 
+// "scene_000042.labels.h5": the sidecar label file of a scene in a label set folder.
+std::string SidecarFileName(int64_t scene_index);
+// Scene index of a scene file: from its name (scene_XXXXXX.h5), else its scene_index attribute.
+int64_t SceneIndexOfFile(const std::string& path);
+
 // Writes DIR/dataset.json atomically.
 void WriteDatasetManifest(const std::string& dataset_dir, const DatasetManifest& manifest);
 // Reads DIR/dataset.json; throws InputError naming the file when missing or malformed.

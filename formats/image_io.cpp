@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -35,6 +36,21 @@ void CommitTemporary(const std::string& tmp, const std::string& path) {
   }
 }
 
+void WriteFileAtomic(const std::string& path, const std::string& bytes) {
+  const std::string tmp = TemporaryPathFor(path);
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << bytes;
+    out.close();
+    if (!out) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw WorkError(path + ": cannot write (is the folder writable?)");
+    }
+  }
+  CommitTemporary(tmp, path);
+}
+
 namespace {
 
 void CheckRaster(const std::string& path, int w, int h, int c, size_t n, int want_c) {
@@ -46,18 +62,20 @@ void CheckRaster(const std::string& path, int w, int h, int c, size_t n, int wan
   }
 }
 
-void WriteMat(const std::string& path, const cv::Mat& mat) {
-  const std::string tmp = TemporaryPathFor(path, ".png");
+// Writes an image atomically; the temporary's suffix picks the encoder (".png", ".tiff").
+void WriteMat(const std::string& path, const cv::Mat& mat, const std::string& suffix = ".png") {
+  const std::string tmp = TemporaryPathFor(path, suffix);
   bool ok = false;
   try {
-    ok = cv::imwrite(tmp, mat, {cv::IMWRITE_PNG_COMPRESSION, 3});
+    ok = suffix == ".png" ? cv::imwrite(tmp, mat, {cv::IMWRITE_PNG_COMPRESSION, 3})
+                          : cv::imwrite(tmp, mat);
   } catch (const cv::Exception& e) {
     ok = false;
   }
   if (!ok) {
     std::error_code ec;
     fs::remove(tmp, ec);
-    throw WorkError(path + ": cannot write PNG (is the folder writable?)");
+    throw WorkError(path + ": cannot write " + suffix.substr(1) + " (is the folder writable?)");
   }
   CommitTemporary(tmp, path);
 }
@@ -164,6 +182,24 @@ void WritePngRgb(const std::string& path, const Raster<uint8_t>& rgb) {
   cv::Mat bgr;
   cv::cvtColor(m, bgr, cv::COLOR_RGB2BGR);
   WriteMat(path, bgr);
+}
+
+void WritePngGray8(const std::string& path, const Raster<uint8_t>& gray) {
+  CheckRaster(path, gray.width, gray.height, gray.channels, gray.data.size(), 1);
+  WriteMat(path, cv::Mat(gray.height, gray.width, CV_8UC1, const_cast<uint8_t*>(gray.data.data())));
+}
+
+void WritePng16(const std::string& path, const Raster<uint16_t>& values) {
+  CheckRaster(path, values.width, values.height, values.channels, values.data.size(), 1);
+  WriteMat(path, cv::Mat(values.height, values.width, CV_16UC1,
+                         const_cast<uint16_t*>(values.data.data())));
+}
+
+void WriteTiffFloat(const std::string& path, const Raster<float>& values) {
+  CheckRaster(path, values.width, values.height, values.channels, values.data.size(), 1);
+  WriteMat(path,
+           cv::Mat(values.height, values.width, CV_32FC1, const_cast<float*>(values.data.data())),
+           ".tiff");
 }
 
 void WritePngDepth16(const std::string& path, const Raster<float>& depth_m, double depth_scale) {

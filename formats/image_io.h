@@ -12,6 +12,11 @@ namespace bingrasp {
 
 // All writers are atomic (temporary name, then rename) and throw WorkError on failure.
 void WritePngRgb(const std::string& path, const Raster<uint8_t>& rgb);  // H x W x 3
+// Raw single-channel PNGs: values as they are (masks, label maps, bit masks).
+void WritePngGray8(const std::string& path, const Raster<uint8_t>& gray);
+void WritePng16(const std::string& path, const Raster<uint16_t>& values);
+// 32-bit float single-channel TIFF (e.g. depth in metres, as Jacquard ships it).
+void WriteTiffFloat(const std::string& path, const Raster<float>& values);
 // 16-bit depth PNG: stored = round(depth_m * depth_scale) (e.g. 1000 = mm, 4000 = L515).
 void WritePngDepth16(const std::string& path, const Raster<float>& depth_m, double depth_scale);
 // Colourised depth for people (turbo colour map over [near_m, far_m], invalid black).
@@ -36,6 +41,8 @@ Image8 DecodeImage8(const std::vector<uint8_t>& bytes, const std::string& contex
 
 // A unique temporary name next to `path` ("<path>.tmp-<pid>-<n><suffix>") for atomic writes.
 std::string TemporaryPathFor(const std::string& path, const std::string& suffix = "");
+// Writes bytes (text or binary) to `path` atomically; WorkError on failure.
+void WriteFileAtomic(const std::string& path, const std::string& bytes);
 // Renames `tmp` to `path` (same folder, atomic); removes `tmp` and throws WorkError on failure.
 void CommitTemporary(const std::string& tmp, const std::string& path);
 

@@ -13,6 +13,7 @@
 #include "formats/cli.h"
 #include "formats/dataset.h"
 #include "formats/error.h"
+#include "formats/inspect_modes.h"
 #include "formats/manifest.h"
 #include "formats/mass_properties.h"
 #include "formats/mesh.h"
@@ -549,13 +550,54 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     bool no_config = false;
     app.add_flag("--no-config", no_config, "Do not print the resolved config");
+    std::string preview, labels;
+    std::vector<std::string> diff;
+    DiffRequest dr;
+    app.add_option("--preview", preview,
+                   "Write pictures of every view (rgb, depth, instance, material, suction, finger, "
+                   "region), a contact sheet per scene and index.html into this folder");
+    app.add_option("--labels", labels,
+                   "With --preview: take labels from this sidecar label set folder "
+                   "(scene_XXXXXX.labels.h5)");
+    app.add_option("--diff", diff,
+                   "Compare the labels of A and B (scene files, dataset folders, A and a sidecar "
+                   "label set, or two label-map PNG/PGM images); exit 0 equal, 1 different")
+        ->expected(2);
+    app.add_option("--tolerance", dr.tolerance.score,
+                   "With --diff: largest score difference still counted equal")
+        ->capture_default_str();
+    app.add_option("--label-tolerance-px", dr.tolerance.label_px,
+                   "With --diff: changed pixels per label map and view still counted equal")
+        ->capture_default_str();
+    app.add_option("--diff-out", dr.png_dir,
+                   "With --diff: write a diff PNG per differing view here (changed pixels "
+                   "coloured by old -> new class)");
+    app.add_flag("--verbose", dr.verbose, "With --diff: list equal maps too");
     int rc = 0;
     if (!ParseArgs(app, argc, argv, &rc)) return rc;
     opt.show_config = !no_config;
+    if (!diff.empty()) {
+      if (!opt.path.empty() || !opt.mesh.empty() || !opt.manifest.empty() || !preview.empty()) {
+        throw InputError("--diff A B takes no other path, --mesh, --manifest or --preview");
+      }
+      if (!(dr.tolerance.score >= 0) || dr.tolerance.label_px < 0) {
+        throw InputError("--tolerance and --label-tolerance-px must be >= 0");
+      }
+      dr.a = diff[0];
+      dr.b = diff[1];
+      dr.json = opt.json;
+      return RunDiff(dr);
+    }
+    if (!labels.empty() && preview.empty()) throw InputError("--labels goes with --preview");
+    if (!preview.empty()) {
+      if (opt.path.empty()) throw InputError("--preview OUT needs a scene file or dataset folder");
+      return RunPreview(opt.path, labels, preview);
+    }
     const int modes = !opt.path.empty() + !opt.mesh.empty() + !opt.manifest.empty();
     if (modes != 1) {
       throw InputError(
-          "give one of: a scene file or dataset folder, --mesh FILE, --manifest FILE (see --help)");
+          "give one of: a scene file or dataset folder, --mesh FILE, --manifest FILE, --diff A B "
+          "(see --help)");
     }
     if (opt.max_scenes < 0) throw InputError("--max-scenes must be >= 0");
     if (!opt.manifest.empty()) return InspectManifest(opt);

@@ -699,15 +699,41 @@ class Reader {
   hid_t file_;
 };
 
-SceneRecord ReadSceneLocked(const std::string& path, const SceneReadOptions& options) {
+// labels/ and scores/ of the view group `g` (a scene file's or a sidecar's).
+void ReadViewLabels(const Reader& r, const std::string& g, ViewRecord* v) {
+  v->labels_u8.clear();
+  v->labels_u16.clear();
+  v->scores.clear();
+  for (const auto& name : r.Children(g + "/labels")) {
+    const std::string p = g + "/labels/" + name;
+    Hid d = r.Dataset(p);
+    Hid t(H5Dget_type(d.get()));
+    if (H5Tget_size(t.get()) == 2) {
+      v->labels_u16[name] = r.Image<uint16_t>(p, 1);
+    } else {
+      v->labels_u8[name] = r.Image<uint8_t>(p, 1);
+    }
+  }
+  for (const auto& name : r.Children(g + "/scores")) {
+    v->scores[name] = r.Image<float>(g + "/scores/" + name, 1);
+  }
+}
+
+// Opens an existing HDF5 file read-only; `what` names it in the message when it is not one.
+Hid OpenHdf5ForReading(const std::string& path, const std::string& what) {
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw InputError(path + ": scene file not found");
+  if (!fs::is_regular_file(path, ec)) throw InputError(path + ": " + what + " not found");
   SilenceHdf5();
   if (H5Fis_hdf5(path.c_str()) <= 0) {
     throw InputError(path + ": not an HDF5 file (truncated, or another format)");
   }
   Hid file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
   if (!file.valid()) throw InputError(path + ": cannot open as HDF5 (corrupt or truncated?)");
+  return file;
+}
+
+SceneRecord ReadSceneLocked(const std::string& path, const SceneReadOptions& options) {
+  Hid file = OpenHdf5ForReading(path, "scene file");
   Reader r(path, file.get());
   Hid root(H5Gopen2(file.get(), "/", H5P_DEFAULT));
   SceneRecord s;
@@ -808,19 +834,7 @@ SceneRecord ReadSceneLocked(const std::string& path, const SceneReadOptions& opt
       if (r.Exists(g + "/instance")) v.instance = r.Image<uint16_t>(g + "/instance", 1);
       if (r.Exists(g + "/normals")) v.normals = r.Image<float>(g + "/normals", 3);
       if (r.Exists(g + "/material")) v.material = r.Image<uint8_t>(g + "/material", 1);
-      for (const auto& name : r.Children(g + "/labels")) {
-        const std::string p = g + "/labels/" + name;
-        Hid d = r.Dataset(p);
-        Hid t(H5Dget_type(d.get()));
-        if (H5Tget_size(t.get()) == 2) {
-          v.labels_u16[name] = r.Image<uint16_t>(p, 1);
-        } else {
-          v.labels_u8[name] = r.Image<uint8_t>(p, 1);
-        }
-      }
-      for (const auto& name : r.Children(g + "/scores")) {
-        v.scores[name] = r.Image<float>(g + "/scores/" + name, 1);
-      }
+      ReadViewLabels(r, g, &v);
     }
     s.views.push_back(std::move(v));
   }
@@ -837,6 +851,34 @@ void WriteScene(const std::string& path, const SceneRecord& scene,
 SceneRecord ReadScene(const std::string& path, const SceneReadOptions& options) {
   std::lock_guard<std::mutex> lock(HdfMutex());
   return ReadSceneLocked(path, options);
+}
+
+void ReadSidecarLabels(const std::string& path, SceneRecord* scene) {
+  std::lock_guard<std::mutex> lock(HdfMutex());
+  Hid file = OpenHdf5ForReading(path, "sidecar label file");
+  Reader r(path, file.get());
+  const auto names = r.Children("/views");
+  if (names.size() != scene->views.size()) {
+    r.Fail("holds labels for " + std::to_string(names.size()) + " views; the scene has " +
+           std::to_string(scene->views.size()));
+  }
+  for (size_t i = 0; i < names.size(); ++i) {
+    if (names[i] != ViewName(i)) {
+      r.Fail("/views holds '" + names[i] + "' where view '" + ViewName(i) + "' was expected");
+    }
+    ViewRecord& v = scene->views[i];
+    ReadViewLabels(r, "/views/" + names[i], &v);
+    auto check = [&](const std::string& what, int w, int h) {
+      if (w != v.intrinsics.width || h != v.intrinsics.height) {
+        r.Fail("/views/" + names[i] + "/" + what + " is " + std::to_string(w) + "x" +
+               std::to_string(h) + " but the scene's view is " +
+               std::to_string(v.intrinsics.width) + "x" + std::to_string(v.intrinsics.height));
+      }
+    };
+    for (const auto& [name, m] : v.labels_u8) check("labels/" + name, m.width, m.height);
+    for (const auto& [name, m] : v.labels_u16) check("labels/" + name, m.width, m.height);
+    for (const auto& [name, m] : v.scores) check("scores/" + name, m.width, m.height);
+  }
 }
 
 void RewriteSceneLabels(const std::string& path, const SceneRecord& scene,

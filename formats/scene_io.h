@@ -30,6 +30,12 @@ struct SceneReadOptions {
 // or lacks a required dataset.
 SceneRecord ReadScene(const std::string& path, const SceneReadOptions& options = {});
 
+// Reads a sidecar label set file (LABELDIR/scene_XXXXXX.labels.h5: /views/NNN/labels/... and
+// /views/NNN/scores/..., DESIGN.md) into the views of `scene` (read from the scene file it
+// labels), replacing their labels and scores. Throws InputError naming the file when it is
+// missing, not HDF5, or its views or image sizes do not match the scene's.
+void ReadSidecarLabels(const std::string& path, SceneRecord* scene);
+
 // Replaces the labels/ and scores/ groups of every view in an existing scene file with the
 // given ones (views[i] of `scene`), atomically (copy to temporary, rewrite, rename). Used
 // by bingrasp-annotate to re-label without re-rendering.

@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
-# Runs the Python package's tests (python/tests, and the exporters' independent readers in
-# export/tests) with Debian's interpreter and pytest. Registered with ctest.
+# Runs the Python tests (python/tests: the package, the PyTorch dataset, bingrasp-inspect's
+# --preview/--diff and the exporters' independent readers) with Debian's interpreter and
+# pytest. Registered with ctest.
 #   python/run_tests.sh BIN_DIR [PYTEST_ARGS...]
 # Exit codes: pytest's, except that "no tests collected" (pytest's 5) and a missing
 # interpreter or module are failures too, each with a message saying what is missing.
 set -uo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
-repo=$(dirname "$here")
 bin_dir=${1:?usage: run_tests.sh BIN_DIR [PYTEST_ARGS...]}
 shift
 py=${BINGRASP_PYTHON:-/usr/bin/python3}
@@ -21,7 +21,6 @@ for m in h5py numpy torch pytest PIL; do
   fi
 done
 dirs=("$here/tests")
-[ -d "$repo/export/tests" ] && dirs+=("$repo/export/tests")
 export BINGRASP_BIN_DIR=$bin_dir
 export PYTHONPATH=$here${PYTHONPATH:+:$PYTHONPATH}
 export PYTHONDONTWRITEBYTECODE=1

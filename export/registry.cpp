@@ -1,0 +1,105 @@
+// The exporter registry and RunExport (see exporter.h for how to add an exporter).
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <mutex>
+
+#include "export/exporter.h"
+#include "formats/error.h"
+
+namespace fs = std::filesystem;
+
+namespace bingrasp {
+namespace {
+
+// One line per built-in exporter.
+const ExporterInfo kBuiltinExporters[] = {
+    {"bop", "BOP: scene_gt/scene_camera/scene_gt_info JSON, rgb, 16-bit depth, masks, models",
+     MakeBopExporter},
+    {"card", "dataset card README.md (provenance, counts, class balance, splits, preview)",
+     MakeCardExporter},
+    {"coco", "COCO instances: one JSON per split, RLE masks, bbox, area; images/",
+     MakeCocoExporter},
+    {"graspnet-rect",
+     "GraspNet-1Billion rectangle grasps (.npy rows: centre, open point, "
+     "height, score, object id) from the finger labels",
+     MakeGraspnetRectExporter},
+    {"jacquard", "Jacquard grasps (x;y;theta;w;h per line) from the finger labels",
+     MakeJacquardExporter},
+    {"smd", "SMD material crops (metallic/transparent/other ImageFolder + CSV/JSON index)",
+     MakeSmdExporter},
+};
+
+std::mutex& RegistryMutex() {
+  static std::mutex m;
+  return m;
+}
+std::vector<ExporterInfo>& Registered() {
+  static std::vector<ExporterInfo> v;
+  return v;
+}
+
+}  // namespace
+
+std::vector<ExporterInfo> Exporters() {
+  std::vector<ExporterInfo> all(std::begin(kBuiltinExporters), std::end(kBuiltinExporters));
+  {
+    std::lock_guard<std::mutex> lock(RegistryMutex());
+    all.insert(all.end(), Registered().begin(), Registered().end());
+  }
+  std::sort(all.begin(), all.end(),
+            [](const ExporterInfo& a, const ExporterInfo& b) { return a.name < b.name; });
+  return all;
+}
+
+void RegisterExporter(const ExporterInfo& info) {
+  for (const auto& e : Exporters()) {
+    if (e.name == info.name) throw WorkError("exporter '" + info.name + "' is registered twice");
+  }
+  std::lock_guard<std::mutex> lock(RegistryMutex());
+  Registered().push_back(info);
+}
+
+ExportSummary RunExport(const std::string& format, const std::string& input,
+                        const std::string& out_dir, const ExportOptions& options) {
+  const std::vector<ExporterInfo> all = Exporters();
+  auto it =
+      std::find_if(all.begin(), all.end(), [&](const ExporterInfo& e) { return e.name == format; });
+  if (it == all.end()) {
+    std::string known;
+    for (const auto& e : all) known += (known.empty() ? "" : ", ") + e.name;
+    throw InputError("--format '" + format + "' is not an exporter (known: " + known + ")");
+  }
+  const ExportSource source = ExportSource::Open(input, options.labels_dir);
+  std::unique_ptr<Exporter> exporter = it->make(options);
+  ExportSummary summary;
+  std::error_code ec;
+  if (exporter->writes_in_place()) {
+    fs::create_directories(out_dir, ec);
+    if (ec) throw WorkError(out_dir + ": cannot create the folder (" + ec.message() + ")");
+    exporter->Run(source, out_dir, &summary);
+    return summary;
+  }
+  if (fs::exists(out_dir, ec)) {
+    throw InputError(out_dir +
+                     ": already exists; give a new folder (exports never merge into "
+                     "old output)");
+  }
+  const fs::path target = fs::absolute(out_dir);
+  const fs::path staging = target.parent_path() / ("." + target.filename().string() + ".partial-" +
+                                                   std::to_string(getpid()));
+  fs::create_directories(staging, ec);
+  if (ec) throw WorkError(staging.string() + ": cannot create (" + ec.message() + ")");
+  try {
+    exporter->Run(source, staging.string(), &summary);
+    fs::rename(staging, target, ec);
+    if (ec) throw WorkError(out_dir + ": cannot rename the finished export (" + ec.message() + ")");
+  } catch (...) {
+    fs::remove_all(staging, ec);
+    throw;
+  }
+  return summary;
+}
+
+}  // namespace bingrasp
