@@ -135,3 +135,29 @@ def test_bad_inputs_name_the_file(tmp_path):
         f.create_group("views")
     with pytest.raises(bingrasp.BingraspFormatError, match="format_version 9"):
         bingrasp.open_scene(str(tmp_path / "v9.h5"))
+
+
+def test_pip_installs_the_package_offline(tmp_path):
+    """`pip install ./python` into a venv that sees Debian's h5py/numpy, with no index."""
+    import subprocess
+    import sys
+
+    from conftest import REPO
+
+    src = tmp_path / "src"
+    shutil.copytree(os.path.join(REPO, "python"), src, ignore=shutil.ignore_patterns("tests"))
+    venv = tmp_path / "venv"
+    # No pip inside the venv (bootstrapping it is slow): the interpreter's pip installs into it.
+    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", "--without-pip",
+                    str(venv)], check=True)
+    p = subprocess.run([sys.executable, "-m", "pip", "--python", str(venv / "bin" / "python"),
+                        "install", "--no-index", "-q", str(src)],
+                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    assert p.returncode == 0, p.stdout
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    p = subprocess.run([str(venv / "bin" / "python"), "-c",
+                        "import bingrasp, bingrasp.torch; print(bingrasp.__file__)"],
+                       cwd=str(tmp_path), env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                       text=True)
+    assert p.returncode == 0, p.stderr
+    assert str(venv) in p.stdout
