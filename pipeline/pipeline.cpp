@@ -283,7 +283,7 @@ int RunGen(const GenCommand& command) {
   int64_t settled_scenes = 0, total_objects = 0, removed_objects = 0, spawned_objects = 0;
   int64_t total_views = 0;
   const double loop_start_s = NowS();
-  double max_penetration_m = 0.0, sim_time_s = 0.0;
+  double max_penetration_m = 0.0, max_gap_m = 0.0, sim_time_s = 0.0;
   std::exception_ptr error;
   ProgressLine progress("scenes", num_scenes);
   auto worker = [&]() {
@@ -310,6 +310,7 @@ int RunGen(const GenCommand& command) {
         removed_objects += scene.physics.removed_objects;
         spawned_objects += scene.physics.spawned_objects;
         max_penetration_m = std::max(max_penetration_m, scene.physics.max_penetration_m);
+        max_gap_m = std::max(max_gap_m, scene.physics.max_gap_m);
         sim_time_s += scene.physics.simulated_time_s;
         int64_t finished = ++done;
         const double elapsed_s = NowS() - loop_start_s;
@@ -348,11 +349,9 @@ int RunGen(const GenCommand& command) {
     dm.scene_files.push_back(SceneFileName(dataset.first_scene + k));
   std::sort(dm.scene_files.begin(), dm.scene_files.end());
   nlohmann::json extra;
-  extra["counts"] = {{"settled_scenes", settled_scenes},
-                     {"objects", total_objects},
-                     {"spawned_objects", spawned_objects},
-                     {"removed_objects", removed_objects},
-                     {"max_penetration_m", max_penetration_m}};
+  extra["counts"] = {{"settled_scenes", settled_scenes},       {"objects", total_objects},
+                     {"spawned_objects", spawned_objects},     {"removed_objects", removed_objects},
+                     {"max_penetration_m", max_penetration_m}, {"max_gap_m", max_gap_m}};
   dm.json_extra = extra.dump();
   WriteDatasetManifest(out.string(), dm);
 
@@ -360,11 +359,12 @@ int RunGen(const GenCommand& command) {
   if (!command.quiet) {
     std::fprintf(stderr,
                  "bingrasp-gen: %lld scenes, %lld views in %s (%lld settled), %lld objects "
-                 "resting, %lld removed, max penetration %.2f mm, %.1f s\n",
+                 "resting, %lld removed, render meshes: max penetration %.2f mm, max gap %.2f mm, "
+                 "%.1f s\n",
                  static_cast<long long>(num_scenes), static_cast<long long>(total_views),
                  out.string().c_str(), static_cast<long long>(settled_scenes),
                  static_cast<long long>(total_objects), static_cast<long long>(removed_objects),
-                 max_penetration_m * 1e3, wall_s);
+                 max_penetration_m * 1e3, max_gap_m * 1e3, wall_s);
   }
   if (command.profile) {
     std::fprintf(stderr,
