@@ -233,6 +233,14 @@ PoseList BuildPoseList(const std::string& path, const std::string& direction,
     if (e.frame.empty())
       throw InputError(path + ": poses[" + std::to_string(i) + "] has no 'frame'");
     if (!seen.insert(e.frame).second) throw InputError(where + ": frame listed twice");
+    for (const std::vector<double>* numbers : {&e.matrix, &e.translation, &e.quaternion}) {
+      for (double x : *numbers) {
+        if (!std::isfinite(x)) {
+          throw InputError(where + ": holds a non-finite number (" + FormatNumber(x) +
+                           "); poses must be finite");
+        }
+      }
+    }
     Eigen::Matrix4d m;
     if (!e.matrix.empty()) {
       if (!e.translation.empty() || !e.quaternion.empty()) {
@@ -288,7 +296,8 @@ PoseList ReadPoseList(const std::string& path) {
     nlohmann::json j;
     try {
       j = nlohmann::json::parse(ReadText(path));
-    } catch (const nlohmann::json::parse_error& e) {
+    } catch (const nlohmann::json::exception& e) {
+      // parse_error, and out_of_range for a number overflow such as 1e999.
       throw InputError(path + ": not valid JSON: " + e.what());
     }
     if (!j.is_object()) throw InputError(path + ": expected a JSON object at the top");
@@ -483,7 +492,11 @@ CameraIntrinsics ReadOpenCvIntrinsics(const std::string& path, int width, int he
 CaptureDescription DescribeCapture(const std::string& dir) {
   CaptureDescription c;
   c.dir = dir;
-  if (!fs::is_directory(dir)) throw InputError(dir + ": capture folder does not exist");
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) throw InputError(dir + ": capture folder does not exist");
+  if (!fs::is_directory(dir, ec)) {
+    throw InputError(dir + ": is a file, expected a capture folder (--capture DIR)");
+  }
   const std::string yaml = (fs::path(dir) / "capture.yaml").string();
   if (!fs::exists(yaml)) {
     const bool has_intrinsics = fs::exists(fs::path(dir) / "camera-intrinsics.txt");
@@ -600,6 +613,30 @@ std::vector<CaptureFrame> ListCaptureFrames(const CaptureDescription& c) {
       }
     }
     std::sort(names.begin(), names.end());
+    // A frame whose depth exists without its colour image is an error, not a silent drop.
+    const size_t dat = c.depth_pattern.find("{name}");
+    if (dat != std::string::npos) {
+      const std::string dprefix = c.depth_pattern.substr(0, dat);
+      const std::string dsuffix = c.depth_pattern.substr(dat + 6);
+      const fs::path ddir = dir / fs::path(dprefix).parent_path();
+      const std::string dfile_prefix = fs::path(dprefix).filename().string();
+      std::error_code ec;
+      if (fs::is_directory(ddir, ec)) {
+        for (const auto& e : fs::directory_iterator(ddir)) {
+          const std::string n = e.path().filename().string();
+          if (n.size() > dfile_prefix.size() + dsuffix.size() && n.rfind(dfile_prefix, 0) == 0 &&
+              EndsWith(n, dsuffix)) {
+            const std::string name =
+                n.substr(dfile_prefix.size(), n.size() - dfile_prefix.size() - dsuffix.size());
+            if (!std::binary_search(names.begin(), names.end(), name)) {
+              throw InputError((dir / Expand(c.color_pattern, name)).string() +
+                               ": colour image missing for frame '" + name + "' (its depth " +
+                               e.path().string() + " exists)");
+            }
+          }
+        }
+      }
+    }
   }
   if (names.empty()) {
     throw InputError(c.dir + ": no frames match the colour pattern '" + c.color_pattern + "'");
@@ -695,8 +732,59 @@ std::vector<CaptureFrame> ListCaptureFrames(const CaptureDescription& c) {
   return frames;
 }
 
+void CheckPngIntact(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open file");
+  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  static const char kSignature[8] = {'\x89', 'P', 'N', 'G', '\r', '\n', '\x1a', '\n'};
+  if (data.size() < 8 || data.compare(0, 8, std::string(kSignature, 8)) != 0) {
+    // Not a PNG: leave other formats (JPEG colour images) to the decoder.
+    return;
+  }
+  static uint32_t table[256];
+  static const bool init = [] {
+    for (uint32_t n = 0; n < 256; ++n) {
+      uint32_t c = n;
+      for (int k = 0; k < 8; ++k) c = c & 1 ? 0xedb88320u ^ (c >> 1) : c >> 1;
+      table[n] = c;
+    }
+    return true;
+  }();
+  (void)init;
+  auto be32 = [&](size_t at) {
+    return (uint32_t(uint8_t(data[at])) << 24) | (uint32_t(uint8_t(data[at + 1])) << 16) |
+           (uint32_t(uint8_t(data[at + 2])) << 8) | uint32_t(uint8_t(data[at + 3]));
+  };
+  size_t at = 8;
+  while (true) {
+    if (at + 12 > data.size()) {
+      throw InputError(path + ": PNG is truncated (" + std::to_string(data.size()) +
+                       " bytes, no IEND chunk)");
+    }
+    const uint32_t len = be32(at);
+    if (len > data.size() - at - 12) {
+      throw InputError(path + ": PNG is truncated or corrupt (a chunk at byte " +
+                       std::to_string(at) + " runs past the end of the file)");
+    }
+    uint32_t crc = 0xffffffffu;
+    for (size_t k = at + 4; k < at + 8 + len; ++k)
+      crc = table[(crc ^ uint8_t(data[k])) & 0xff] ^ (crc >> 8);
+    if ((crc ^ 0xffffffffu) != be32(at + 8 + len)) {
+      throw InputError(path + ": PNG is corrupt (CRC mismatch in chunk '" + data.substr(at + 4, 4) +
+                       "' at byte " + std::to_string(at) + ")");
+    }
+    const bool end = data.compare(at + 4, 4, "IEND") == 0;
+    at += 12 + len;
+    if (end) return;
+  }
+}
+
 RgbdImages LoadFrameImages(const CaptureFrame& frame, const CaptureDescription& capture) {
   RgbdImages out;
+  // libpng reports damaged files on stderr before OpenCV fails; check them first and say
+  // it in our words.
+  CheckPngIntact(frame.color_path);
+  CheckPngIntact(frame.depth_path);
   out.rgb = ReadPngRgb(frame.color_path);
   const Raster<uint16_t> raw = ReadPng16(frame.depth_path);
   if (raw.width != out.rgb.width || raw.height != out.rgb.height) {

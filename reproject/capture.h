@@ -119,6 +119,11 @@ struct RgbdImages {
 // depth and intrinsics differ.
 RgbdImages LoadFrameImages(const CaptureFrame& frame, const CaptureDescription& capture);
 
+// Checks a PNG file's structure (signature, chunk lengths, CRCs, IEND) so a truncated or
+// damaged file is refused with InputError naming it, before a decoder prints its own noise.
+// Files that are not PNGs pass (the decoder judges them).
+void CheckPngIntact(const std::string& path);
+
 // Finds a frame by exact name, or by the digits of its name ("150" matches "frame-000150").
 // Throws InputError listing the names when none or several match.
 int FindFrame(const std::vector<CaptureFrame>& frames, const std::string& name);

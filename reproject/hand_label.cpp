@@ -11,6 +11,7 @@
 #include "formats/error.h"
 #include "formats/image_io.h"
 #include "formats/labels.h"
+#include "reproject/capture.h"
 
 namespace bingrasp {
 
@@ -19,27 +20,33 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 nlohmann::json ReadJson(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(path + ": label file not found");
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(path + ": is a folder, expected a label file");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open file");
+  if (!in) throw InputError(path + ": cannot open file (permissions?)");
   std::stringstream ss;
   ss << in.rdbuf();
   try {
     return nlohmann::json::parse(ss.str());
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
+    // parse_error, and out_of_range for a number overflow such as 1e999.
     throw InputError(path + ": not valid JSON: " + e.what());
   }
 }
 
 // One paint operation of a shape: which map, which value (or angle bit).
 struct Target {
-  enum Map { kSuction, kFinger, kAngle } map;
+  enum Map { kSuction, kFinger, kAngle, kMaterial } map;
   uint8_t value = 0;
   int bin = 0;
 };
 
 const char* kTargetHelp =
     "expected '+'-joined targets suction_<class> | finger_<class> (class background, success, "
-    "failure, ignore) | finger_angle_<deg>, or a name from the aliases file";
+    "failure, ignore) | finger_angle_<deg> | material_<other|metallic|transparent>, or a name "
+    "from the aliases file";
 
 bool ParseClass(const std::string& s, uint8_t* value) {
   if (s == "background")
@@ -50,6 +57,18 @@ bool ParseClass(const std::string& s, uint8_t* value) {
     *value = kLabelFailure;
   else if (s == "ignore")
     *value = kLabelIgnore;
+  else
+    return false;
+  return true;
+}
+
+bool ParseMaterial(const std::string& s, uint8_t* value) {
+  if (s == "other")
+    *value = static_cast<uint8_t>(MaterialClass::kOther);
+  else if (s == "metallic")
+    *value = static_cast<uint8_t>(MaterialClass::kMetallic);
+  else if (s == "transparent")
+    *value = static_cast<uint8_t>(MaterialClass::kTransparent);
   else
     return false;
   return true;
@@ -77,6 +96,8 @@ std::vector<Target> ParseTargets(const std::string& label, const LabelMeOptions&
                          "' needs an angle in degrees, e.g. finger_angle_-45");
       }
       t.bin = AngleBinOfRad(d * kPi / 180.0);
+    } else if (item.rfind("material_", 0) == 0 && ParseMaterial(item.substr(9), &t.value)) {
+      t.map = Target::kMaterial;
     } else if (item.rfind("finger_", 0) == 0 && ParseClass(item.substr(7), &t.value)) {
       t.map = Target::kFinger;
     } else {
@@ -130,22 +151,29 @@ LabelMeOptions LabelMeOptions::FromFile(const std::string& path) {
 
 std::string LabelMeImagePath(const std::string& path) {
   const nlohmann::json j = ReadJson(path);
-  if (j.is_object() && j.contains("imagePath") && j["imagePath"].is_string()) {
+  if (!j.is_object()) {
+    throw InputError(path +
+                     ": not a LabelMe file (expected a JSON object with 'shapes' and "
+                     "'imagePath')");
+  }
+  if (j.contains("imagePath") && j["imagePath"].is_string()) {
     return j["imagePath"].get<std::string>();
   }
   return "";
 }
 
-LabelSet ReadLabelMe(const std::string& path, int width, int height,
-                     const LabelMeOptions& options) {
+LabelSet ReadLabelMe(const std::string& path, int width, int height, const LabelMeOptions& options,
+                     std::vector<std::string>* warnings) {
   const nlohmann::json j = ReadJson(path);
   if (!j.is_object() || !j.contains("shapes") || !j["shapes"].is_array()) {
     throw InputError(path + ": not a LabelMe file (expected an object with a 'shapes' list)");
   }
   if (j.contains("imageWidth") && j.contains("imageHeight") && j["imageWidth"].is_number() &&
       j["imageHeight"].is_number()) {
-    const int w = j["imageWidth"].get<int>(), h = j["imageHeight"].get<int>();
-    if (w != width || h != height) {
+    const double wd = j["imageWidth"].get<double>(), hd = j["imageHeight"].get<double>();
+    if (wd != width || hd != height) {
+      const long long w = std::isfinite(wd) ? static_cast<long long>(wd) : -1;
+      const long long h = std::isfinite(hd) ? static_cast<long long>(hd) : -1;
       throw InputError(path + ": labelled image is " + std::to_string(w) + "x" + std::to_string(h) +
                        " but the frame is " + std::to_string(width) + "x" + std::to_string(height));
     }
@@ -153,7 +181,11 @@ LabelSet ReadLabelMe(const std::string& path, int width, int height,
   cv::Mat suction(height, width, CV_8U, cv::Scalar(options.unlabelled));
   cv::Mat finger(height, width, CV_8U, cv::Scalar(options.unlabelled));
   cv::Mat angles(height, width, CV_16U, cv::Scalar(0));
-  bool has_suction = false, has_finger = false, has_angles = false;
+  cv::Mat material(
+      height, width, CV_8U,
+      cv::Scalar(options.unlabelled == kLabelIgnore ? kMaterialNone
+                                                    : static_cast<uint8_t>(MaterialClass::kOther)));
+  bool has_suction = false, has_finger = false, has_angles = false, has_material = false;
   constexpr int kShift = 4;  // sub-pixel vertices for fillPoly
   const double scale = 1 << kShift;
   int index = 0;
@@ -174,7 +206,13 @@ LabelSet ReadLabelMe(const std::string& path, int width, int height,
       if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number()) {
         throw InputError(where + ": each point must be [x, y] in pixels");
       }
-      pts.emplace_back(p[0].get<double>(), p[1].get<double>());
+      const double x = p[0].get<double>(), y = p[1].get<double>();
+      // fillPoly works in int with 4 fractional bits: keep coordinates well inside its range.
+      if (!std::isfinite(x) || !std::isfinite(y) || std::abs(x) > 1e6 || std::abs(y) > 1e6) {
+        throw InputError(where + ": point [" + p[0].dump() + ", " + p[1].dump() +
+                         "] is not a finite pixel coordinate within +-1e6");
+      }
+      pts.emplace_back(x, y);
     }
     // The shape's mask; LabelMe pixel coordinates have pixel centres at integers.
     cv::Mat mask(height, width, CV_8U, cv::Scalar(0));
@@ -208,8 +246,31 @@ LabelSet ReadLabelMe(const std::string& path, int width, int height,
       throw InputError(where + ": shape_type '" + type +
                        "' is not supported (polygon, rectangle, circle)");
     }
+    // Wholly outside the image: an error (wrong file or image); partly: clipped, with a note.
+    const int inside = cv::countNonZero(mask);
+    double lo_x = 1e300, lo_y = 1e300, hi_x = -1e300, hi_y = -1e300;
+    for (const cv::Point2d& p : pts) {
+      lo_x = std::min(lo_x, p.x), hi_x = std::max(hi_x, p.x);
+      lo_y = std::min(lo_y, p.y), hi_y = std::max(hi_y, p.y);
+    }
+    if (type == "circle") {
+      const double r = std::hypot(pts[1].x - pts[0].x, pts[1].y - pts[0].y);
+      lo_x = pts[0].x - r, hi_x = pts[0].x + r, lo_y = pts[0].y - r, hi_y = pts[0].y + r;
+    }
+    const bool partly_out = lo_x < -0.5 || lo_y < -0.5 || hi_x > width - 0.5 || hi_y > height - 0.5;
+    if (inside == 0 && partly_out) {
+      throw InputError(where + " ('" + label + "'): the shape lies wholly outside the " +
+                       std::to_string(width) + "x" + std::to_string(height) + " image");
+    }
+    if (partly_out && warnings) {
+      warnings->push_back(where + " ('" + label + "'): partly outside the " +
+                          std::to_string(width) + "x" + std::to_string(height) + " image; clipped");
+    }
     for (const Target& t : targets) {
-      if (t.map == Target::kSuction) {
+      if (t.map == Target::kMaterial) {
+        material.setTo(t.value, mask);
+        has_material = true;
+      } else if (t.map == Target::kSuction) {
         suction.setTo(t.value, mask);
         has_suction = true;
       } else if (t.map == Target::kFinger) {
@@ -231,6 +292,7 @@ LabelSet ReadLabelMe(const std::string& path, int width, int height,
   LabelSet out;
   if (has_suction) out.suction = to_raster8(suction);
   if (has_finger) out.finger = to_raster8(finger);
+  if (has_material) out.material = to_raster8(material);
   if (has_angles) {
     out.finger_angles = Raster<uint16_t>(width, height);
     for (int v = 0; v < height; ++v) {
@@ -243,7 +305,7 @@ LabelSet ReadLabelMe(const std::string& path, int width, int height,
 }
 
 LabelSet LoadHandLabel(const std::vector<std::string>& specs, int width, int height,
-                       const LabelMeOptions& options) {
+                       const LabelMeOptions& options, std::vector<std::string>* warnings) {
   LabelSet out;
   auto check_size = [&](int w, int h, const std::string& path) {
     if (w != width || h != height) {
@@ -265,7 +327,8 @@ LabelSet LoadHandLabel(const std::vector<std::string>& specs, int width, int hei
     }
     const std::string ext = std::filesystem::path(path).extension().string();
     if (kind.empty() && ext == ".json") {
-      LabelSet l = ReadLabelMe(path, width, height, options);
+      LabelSet l = ReadLabelMe(path, width, height, options, warnings);
+      if (!l.material.empty()) take(&out.material, std::move(l.material), "material", path);
       if (!l.suction.empty()) take(&out.suction, std::move(l.suction), "suction", path);
       if (!l.finger.empty()) take(&out.finger, std::move(l.finger), "finger", path);
       if (!l.finger_angles.empty()) {
@@ -277,6 +340,8 @@ LabelSet LoadHandLabel(const std::vector<std::string>& specs, int width, int hei
       const std::string stem = std::filesystem::path(path).filename().string();
       if (stem.find("finger_angles") != std::string::npos)
         kind = "finger_angles";
+      else if (stem.find("material") != std::string::npos)
+        kind = "material";
       else if (stem.find("suction") != std::string::npos)
         kind = "suction";
       else if (stem.find("finger") != std::string::npos)
@@ -284,10 +349,24 @@ LabelSet LoadHandLabel(const std::vector<std::string>& specs, int width, int hei
       else {
         throw InputError(path +
                          ": cannot tell which label this is; name it "
-                         "suction=FILE, finger=FILE or finger_angles=FILE");
+                         "suction=FILE, finger=FILE, finger_angles=FILE or material=FILE");
       }
     }
-    if (kind == "suction" || kind == "finger") {
+    if (!std::filesystem::exists(path)) throw InputError(path + ": label file not found");
+    CheckPngIntact(path);
+    if (kind == "material") {
+      Raster<uint8_t> r = ReadPngGray8(path);
+      check_size(r.width, r.height, path);
+      for (size_t i = 0; i < r.data.size(); ++i) {
+        if (r.data[i] > 2 && r.data[i] != kMaterialNone) {
+          throw InputError(path + ": pixel (u " + std::to_string(i % r.width) + ", v " +
+                           std::to_string(i / r.width) + ") has value " +
+                           std::to_string(r.data[i]) +
+                           "; material codes are 0 other, 1 metallic, 2 transparent, 255 none");
+        }
+      }
+      take(&out.material, std::move(r), kind, path);
+    } else if (kind == "suction" || kind == "finger") {
       Raster<uint8_t> r = ReadPngGray8(path);
       check_size(r.width, r.height, path);
       CheckClassMap(r, path);
@@ -307,7 +386,7 @@ LabelSet LoadHandLabel(const std::vector<std::string>& specs, int width, int hei
       take(&out.finger_angles, std::move(r), kind, path);
     } else {
       throw InputError(spec + ": unknown label kind '" + kind +
-                       "' (expected suction, finger or finger_angles)");
+                       "' (expected suction, finger, finger_angles or material)");
     }
   }
   if (out.empty()) throw InputError("no hand label given (--label FILE)");

@@ -221,6 +221,41 @@ uint16_t RotateAngleBits(uint16_t bits, const CameraIntrinsics& labelled, double
   return out;
 }
 
+namespace {
+
+// Forward check of the labelled frame's surface: a labelled pixel with depth is covered when
+// its point lands inside the target image in front of the camera and the target's measured
+// depth at the nearest pixel agrees within tau (the target sees that surface).
+void MeasureCoverage(const DepthView& labelled, const DepthView& target,
+                     const Eigen::Matrix4d& target_from_labelled, const PropagationOptions& options,
+                     PropagationStats* st) {
+  const CameraIntrinsics& ti = target.intrinsics;
+  const Raster<float>& ld = *labelled.depth_m;
+  const Raster<float>& td = *target.depth_m;
+  const std::vector<Eigen::Vector2f> rays = PixelRays(labelled.intrinsics);
+  const Eigen::Matrix3f r = target_from_labelled.topLeftCorner<3, 3>().cast<float>();
+  const Eigen::Vector3f t = target_from_labelled.topRightCorner<3, 1>().cast<float>();
+  const bool distorted = HasDistortion(ti);
+  const float fx = ti.fx(), fy = ti.fy(), cx = ti.cx(), cy = ti.cy(), skew = ti.K(0, 1);
+  for (size_t j = 0; j < ld.data.size(); ++j) {
+    const float z = ld.data[j];
+    if (!(z > 0)) continue;
+    ++st->labelled_surface;
+    const Eigen::Vector3f p = r * Eigen::Vector3f(rays[j].x() * z, rays[j].y() * z, z) + t;
+    if (!(p.z() > 1e-6f)) continue;
+    const Eigen::Vector2d q = distorted
+                                  ? ProjectDistorted(ti, p.cast<double>())
+                                  : Eigen::Vector2d(fx * p.x() / p.z() + skew * p.y() / p.z() + cx,
+                                                    fy * p.y() / p.z() + cy);
+    const long u = std::lround(q.x()), v = std::lround(q.y());
+    if (u < 0 || v < 0 || u >= ti.width || v >= ti.height) continue;
+    const float d = td.data[static_cast<size_t>(v) * ti.width + u];
+    if (d > 0 && std::abs(p.z() - d) <= options.Tau(p.z())) ++st->covered;
+  }
+}
+
+}  // namespace
+
 PropagationResult PropagateLabels(const DepthView& labelled, const LabelSet& labels,
                                   const DepthView& target,
                                   const Eigen::Matrix4d& labelled_from_target,
@@ -235,6 +270,7 @@ PropagationResult PropagateLabels(const DepthView& labelled, const LabelSet& lab
   if (!labels.suction.empty()) result.labels.suction = Raster<uint8_t>(tw, th, 1, kLabelIgnore);
   if (!labels.finger.empty()) result.labels.finger = Raster<uint8_t>(tw, th, 1, kLabelIgnore);
   if (!labels.finger_angles.empty()) result.labels.finger_angles = Raster<uint16_t>(tw, th, 1, 0);
+  if (!labels.material.empty()) result.labels.material = Raster<uint8_t>(tw, th, 1, kMaterialNone);
   result.fate = Raster<uint8_t>(tw, th, 1, static_cast<uint8_t>(PixelFate::kNoDepth));
   PropagationStats& st = result.stats;
   st.pixels = static_cast<int64_t>(tw) * th;
@@ -254,6 +290,7 @@ PropagationResult PropagateLabels(const DepthView& labelled, const LabelSet& lab
   auto copy_labels = [&](size_t src, size_t dst, int su, int sv) {
     if (!labels.suction.empty()) result.labels.suction.data[dst] = labels.suction.data[src];
     if (!labels.finger.empty()) result.labels.finger.data[dst] = labels.finger.data[src];
+    if (!labels.material.empty()) result.labels.material.data[dst] = labels.material.data[src];
     if (!labels.finger_angles.empty() && labels.finger_angles.data[src] != 0) {
       ensure_labelled_rays();
       const Eigen::Vector2f& ray = labelled_rays[src];
@@ -327,6 +364,7 @@ PropagationResult PropagateLabels(const DepthView& labelled, const LabelSet& lab
       const float tau = static_cast<float>(options.Tau(p_l.z()));
       int best = -1;
       float residual = -1;
+      bool depth_agrees = false;
       bool have_target_normal = false;
       Eigen::Vector3f n_t_in_l = Eigen::Vector3f::Zero();
       for (int c = 0; c < n; ++c) {
@@ -335,6 +373,8 @@ PropagationResult PropagateLabels(const DepthView& labelled, const LabelSet& lab
         const float res = std::abs(p_l.z() - d);
         if (residual < 0) residual = res;
         if (res > tau) continue;
+        if (!depth_agrees) residual = res;
+        depth_agrees = true;
         if (check_normals) {
           if (!have_target_normal) {
             n_t_in_l = r * NormalAt(ti, target_rays, td, u, v, options).cast<float>();
@@ -358,12 +398,12 @@ PropagationResult PropagateLabels(const DepthView& labelled, const LabelSet& lab
       }
       ++st.compared;
       residuals.push_back(residual);
+      if (depth_agrees) ++st.agreed;
       if (best < 0) {
         fate = static_cast<uint8_t>(PixelFate::kOccluded);
         ++st.occluded;
         continue;
       }
-      ++st.agreed;
       ++st.labelled;
       fate = static_cast<uint8_t>(PixelFate::kLabelled);
       copy_labels(static_cast<size_t>(cand_v[best]) * lw + cand_u[best], i, cand_u[best],
@@ -408,6 +448,7 @@ PropagationResult PropagateLabels(const DepthView& labelled, const LabelSet& lab
       ++st.no_depth;
     }
   }
+  MeasureCoverage(labelled, target, target_from_labelled, options, &st);
   if (!residuals.empty()) {
     auto mid = residuals.begin() + residuals.size() / 2;
     std::nth_element(residuals.begin(), mid, residuals.end());

@@ -66,10 +66,16 @@ struct PropagationStats {
   int64_t no_labelled_depth = 0;  // projects onto labelled pixels without depth
   int64_t outside_view = 0;
   int64_t occluded = 0;
-  // Depth test: pixels where both frames have depth and the target point projects inside
-  // (the pixels "both see"); agreed = within tau.
+  // Depth test: compared = target pixels with depth whose point projects inside the labelled
+  // image onto labelled pixels with depth (the co-visible pixels); agreed = of those, the
+  // labelled depth of one of the candidate pixels is within tau (no normal test). The pixels
+  // that also pass the normal test are `labelled`.
   int64_t compared = 0;
   int64_t agreed = 0;
+  // Coverage: labelled pixels with depth (labelled_surface), and those whose point the target
+  // sees (inside its image, its depth within tau there).
+  int64_t labelled_surface = 0;
+  int64_t covered = 0;
   double median_abs_residual_m = 0.0;  // |z in labelled frame - labelled depth|, compared pixels
 };
 

@@ -1,14 +1,19 @@
 #include "reproject/reproject.h"
 
+#include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -19,9 +24,11 @@
 #include "formats/config.h"
 #include "formats/error.h"
 #include "formats/image_io.h"
+#include "formats/labels.h"
 #include "formats/scene_io.h"
 #include "reproject/capture.h"
 #include "reproject/hand_label.h"
+#include "reproject/pose_graph.h"
 
 namespace bingrasp {
 
@@ -42,17 +49,6 @@ void WriteRawPng(const std::string& path, const Raster<T>& r) {
   if (!ok) throw WorkError(path + ": cannot write PNG");
 }
 
-}  // namespace
-
-void WriteRawLabelPng(const std::string& path, const Raster<uint8_t>& label) {
-  WriteRawPng(path, label);
-}
-void WriteRawLabelPng(const std::string& path, const Raster<uint16_t>& bits) {
-  WriteRawPng(path, bits);
-}
-
-namespace {
-
 void WriteTextFile(const std::string& path, const std::string& text) {
   std::ofstream f(path, std::ios::binary);
   f << text;
@@ -62,22 +58,324 @@ void WriteTextFile(const std::string& path, const std::string& text) {
 
 double Share(int64_t part, int64_t whole) { return whole > 0 ? double(part) / double(whole) : 0.0; }
 
-nlohmann::json StatsJson(const PropagationStats& s) {
+double Agreement(const PropagationStats& s) { return Share(s.agreed, s.compared); }
+
+// Runs body(i) for i < n on `jobs` threads; the first failing index (in order) rethrows.
+void ParallelFor(size_t n, int jobs, const std::function<void(size_t)>& body,
+                 ProgressLine* progress = nullptr) {
+  std::vector<std::exception_ptr> errors(n);
+  std::atomic<size_t> next{0}, done{0};
+  auto worker = [&]() {
+    for (size_t i = next++; i < n; i = next++) {
+      try {
+        body(i);
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+      if (progress) progress->Update(static_cast<long long>(++done));
+    }
+  };
+  const int threads = std::max(1, std::min<int>(jobs, static_cast<int>(n)));
+  std::vector<std::thread> pool;
+  for (int j = 1; j < threads; ++j) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  for (const std::exception_ptr& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
+}
+
+const char* kClassNames[4] = {"background", "success", "failure", "ignore"};
+const char* kMaterialNames[4] = {"other", "metallic", "transparent", "none"};
+
+ClassCounts CountClasses(const Raster<uint8_t>& r) {
+  ClassCounts c{0, 0, 0, 0};
+  for (uint8_t x : r.data) ++c[x < 3 ? x : 3];
+  return c;
+}
+
+nlohmann::json StatsJson(const FrameReport& f) {
+  const PropagationStats& s = f.stats;
   nlohmann::json j;
   j["pixels"] = s.pixels;
-  j["labelled_share"] = Share(s.labelled, s.pixels);
+  j["coverage_share"] = Share(s.covered, s.labelled_surface);
+  j["depth_agreement_share"] = Share(s.agreed, s.compared);
+  j["normal_test_pass_share"] = Share(s.labelled, s.agreed);
+  j["labelled_share"] = Share(f.labelled_pixels, s.pixels);
   j["splatted_share"] = Share(s.splatted, s.pixels);
+  j["compared_share"] = Share(s.compared, s.pixels);
   j["ignored_share"] = {{"no_depth", Share(s.no_depth, s.pixels)},
                         {"no_labelled_depth", Share(s.no_labelled_depth, s.pixels)},
                         {"outside_view", Share(s.outside_view, s.pixels)},
                         {"occluded", Share(s.occluded, s.pixels)}};
-  j["compared_share"] = Share(s.compared, s.pixels);
-  j["depth_agreement_share"] = Share(s.agreed, s.compared);
-  j["median_depth_residual_mm"] = s.median_abs_residual_m * 1000;
+  j["median_depth_residual_m"] = s.median_abs_residual_m;
+  nlohmann::json classes = nlohmann::json::object();
+  for (const auto& [map, c] : f.class_pixels) {
+    const char** names = map == "material" ? kMaterialNames : kClassNames;
+    for (int k = 0; k < 4; ++k) classes[map][names[k]] = c[k];
+  }
+  j["label_pixels"] = classes;
   return j;
 }
 
+// Which labelled frame each label file belongs to.
+struct LabelGroup {
+  int frame = -1;
+  std::vector<std::string> specs;
+};
+
+std::vector<LabelGroup> GroupLabels(const ReprojectOptions& o,
+                                    const std::vector<CaptureFrame>& frames) {
+  std::vector<LabelGroup> groups;
+  auto add = [&](int frame, const std::string& spec) {
+    for (LabelGroup& g : groups) {
+      if (g.frame == frame) {
+        g.specs.push_back(spec);
+        return;
+      }
+    }
+    groups.push_back({frame, {spec}});
+  };
+  const int given = o.labelled_frame.empty() ? -1 : FindFrame(frames, o.labelled_frame);
+  for (const std::string& spec : o.label_specs) {
+    const size_t eq = spec.find('=');
+    const bool has_kind = eq != std::string::npos && !fs::exists(spec);
+    const std::string path = has_kind ? spec.substr(eq + 1) : spec;
+    if (!fs::exists(path)) throw InputError(path + ": label file not found (--label)");
+    if (!has_kind && fs::path(path).extension() == ".json") {
+      const std::string image = LabelMeImagePath(path);
+      const std::string base = fs::path(image).filename().string();
+      int match = -1;
+      for (size_t i = 0; i < frames.size() && match < 0 && !base.empty(); ++i) {
+        if (fs::path(frames[i].color_path).filename().string() == base) match = static_cast<int>(i);
+      }
+      if (match < 0 && given < 0) {
+        throw InputError(path + ": " +
+                         (image.empty() ? std::string("has no imagePath")
+                                        : "imagePath '" + image + "' matches no colour image") +
+                         " of the capture " + o.capture_dir + "; give --labelled-frame NAME");
+      }
+      add(match >= 0 ? match : given, spec);
+    } else {
+      if (given < 0) {
+        throw InputError(path + ": a label PNG needs --labelled-frame NAME (which frame is it?)");
+      }
+      add(given, spec);
+    }
+  }
+  std::sort(groups.begin(), groups.end(),
+            [](const LabelGroup& a, const LabelGroup& b) { return a.frame < b.frame; });
+  return groups;
+}
+
+// Votes of several labelled frames on one map: majority; ties -> `none`; for class maps
+// success against failure -> ignore whatever the counts.
+void FuseMap(const std::vector<const Raster<uint8_t>*>& votes, bool class_map, uint8_t none,
+             Raster<uint8_t>* out) {
+  for (size_t p = 0; p < out->data.size(); ++p) {
+    int count[3] = {0, 0, 0};
+    for (const Raster<uint8_t>* v : votes) {
+      if (!v->empty() && v->data[p] < 3) ++count[v->data[p]];
+    }
+    uint8_t value = none;
+    if (class_map && count[kLabelSuccess] > 0 && count[kLabelFailure] > 0) {
+      value = kLabelIgnore;
+    } else {
+      int best = -1, best_count = 0;
+      bool tie = false;
+      for (int k = 0; k < 3; ++k) {
+        if (count[k] > best_count) {
+          best = k, best_count = count[k], tie = false;
+        } else if (count[k] == best_count && count[k] > 0) {
+          tie = true;
+        }
+      }
+      if (best >= 0 && !tie) value = static_cast<uint8_t>(best);
+    }
+    out->data[p] = value;
+  }
+}
+
+struct FrameData {
+  RgbdImages images;
+  std::unique_ptr<IcpCloud> cloud;
+  DepthView view() const { return {images.intrinsics, &images.depth_m}; }
+};
+
+// Depth agreement (no normal test) of `target` against `labelled` under a pose.
+double DepthAgreementShare(const FrameData& labelled, const FrameData& target,
+                           const Eigen::Matrix4d& labelled_from_target,
+                           const PropagationOptions& options) {
+  PropagationOptions depth_only = options;
+  depth_only.max_normal_angle_deg = 0;
+  depth_only.splat_missing_depth = false;
+  return Agreement(
+      PropagateLabels(labelled.view(), LabelSet{}, target.view(), labelled_from_target, depth_only)
+          .stats);
+}
+
+std::string Describe(const char* fmt, double a, double b) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, fmt, a, b);
+  return buf;
+}
+
+// Keeps a refined pose only when it raises the frame's depth agreement with its reference.
+void DecideRefinement(const FrameData& ref, const FrameData& target,
+                      const Eigen::Matrix4d& world_from_ref,
+                      const Eigen::Matrix4d& world_from_given,
+                      const Eigen::Matrix4d& world_from_refined, const PropagationOptions& p,
+                      RefinementReport* r, Eigen::Matrix4d* world_from_used) {
+  const Eigen::Matrix4d ref_from_world = InverseRigid(world_from_ref);
+  r->agreement_before = DepthAgreementShare(ref, target, ref_from_world * world_from_given, p);
+  r->agreement_after = DepthAgreementShare(ref, target, ref_from_world * world_from_refined, p);
+  const Eigen::Matrix4d correction = InverseRigid(world_from_given) * world_from_refined;
+  r->correction_m = correction.topRightCorner<3, 1>().norm();
+  r->correction_deg = RotationDeg(correction);
+  if (r->agreement_after > r->agreement_before) {
+    r->accepted = true;
+    r->reason = Describe("accepted: agreement %.2f%% -> %.2f%%", 100 * r->agreement_before,
+                         100 * r->agreement_after);
+    *world_from_used = world_from_refined;
+  } else {
+    r->accepted = false;
+    r->reason = Describe("rejected: agreement %.2f%% -> %.2f%% does not improve; given pose kept",
+                         100 * r->agreement_before, 100 * r->agreement_after);
+    *world_from_used = world_from_given;
+  }
+}
+
+Eigen::Matrix<double, 6, 6> IcpInformation(const IcpResult& r) {
+  const double sigma = std::max(r.rms_m, 5e-4);
+  return r.information / (sigma * sigma);
+}
+
+// Pose graph over the capture: ICP between neighbours (i, i+1) and from every frame to every
+// labelled frame (initialised from the neighbour-chain solution), with the given relative
+// poses of neighbours as a weak prior (sigma = the ICP bounds). Anchor: the first labelled
+// frame. Returns refined world_from_cam per frame; fills each frame's registration to its
+// reference in `icp_to_ref`.
+std::vector<Eigen::Matrix4d> RefineGlobal(
+    const std::vector<CaptureFrame>& frames, const std::vector<FrameData>& data,
+    const std::vector<int>& labelled, const std::vector<int>& reference, const ReprojectOptions& o,
+    int jobs, std::vector<IcpResult>* icp_to_ref, std::vector<std::string>* warnings) {
+  const int n = static_cast<int>(frames.size());
+  std::vector<Eigen::Matrix4d> given(n);
+  for (int i = 0; i < n; ++i) given[i] = frames[i].world_from_cam;
+  const double sr = o.icp_options.max_correction_deg * 3.14159265358979323846 / 180;
+  const double st = o.icp_options.max_correction_m;
+  Eigen::Matrix<double, 6, 6> prior = Eigen::Matrix<double, 6, 6>::Zero();
+  prior.diagonal() << 1 / (sr * sr), 1 / (sr * sr), 1 / (sr * sr), 1 / (st * st), 1 / (st * st),
+      1 / (st * st);
+  std::vector<PoseEdge> edges;
+  for (int i = 0; i + 1 < n; ++i) {
+    edges.push_back({i, i + 1, InverseRigid(given[i]) * given[i + 1], prior});
+  }
+  std::mutex mu;
+  auto add_icp_edges = [&](const std::vector<std::pair<int, int>>& pairs,
+                           const std::vector<Eigen::Matrix4d>& start) {
+    std::vector<IcpResult> results(pairs.size());
+    ParallelFor(pairs.size(), jobs, [&](size_t k) {
+      const auto [i, j] = pairs[k];
+      results[k] = RefinePose(*data[i].cloud, *data[j].cloud, InverseRigid(start[i]) * start[j],
+                              o.icp_options);
+    });
+    for (size_t k = 0; k < pairs.size(); ++k) {
+      const auto [i, j] = pairs[k];
+      const IcpResult& r = results[k];
+      if (reference[j] == i && !data.empty()) (*icp_to_ref)[j] = r;
+      if (!r.accepted) {
+        std::lock_guard<std::mutex> lock(mu);
+        warnings->push_back("global: edge " + frames[i].name + " - " + frames[j].name +
+                            " dropped: " + (r.message.empty() ? "ICP failed" : r.message));
+        continue;
+      }
+      edges.push_back({i, j, r.refined, IcpInformation(r)});
+    }
+  };
+  std::vector<std::pair<int, int>> neighbours;
+  for (int i = 0; i + 1 < n; ++i) neighbours.emplace_back(i, i + 1);
+  add_icp_edges(neighbours, given);
+  const int anchor = labelled.front();
+  std::vector<Eigen::Matrix4d> chain = SolvePoseGraph(given, edges, anchor).world_from_node;
+  std::vector<std::pair<int, int>> to_labelled;
+  for (int l : labelled) {
+    for (int j = 0; j < n; ++j) {
+      if (j != l && std::abs(j - l) > 1) to_labelled.emplace_back(l, j);
+    }
+  }
+  // Neighbour edges to a labelled frame double as its reference registration.
+  for (int j = 0; j < n; ++j) {
+    const int r = reference[j];
+    if (r >= 0 && r != j && std::abs(j - r) <= 1) {
+      (*icp_to_ref)[j] = RefinePose(*data[r].cloud, *data[j].cloud,
+                                    InverseRigid(chain[r]) * chain[j], o.icp_options);
+    }
+  }
+  add_icp_edges(to_labelled, chain);
+  return SolvePoseGraph(chain, edges, anchor).world_from_node;
+}
+
 }  // namespace
+
+void WriteRawLabelPng(const std::string& path, const Raster<uint8_t>& label) {
+  WriteRawPng(path, label);
+}
+void WriteRawLabelPng(const std::string& path, const Raster<uint16_t>& bits) {
+  WriteRawPng(path, bits);
+}
+
+double ViewDistance(const Eigen::Matrix4d& a, const Eigen::Matrix4d& b) {
+  const Eigen::Matrix4d ab = InverseRigid(a) * b;
+  return ab.topRightCorner<3, 1>().norm() + 0.5 * RotationDeg(ab) * 3.14159265358979323846 / 180;
+}
+
+void CheckWritableFile(const std::string& path, const std::string& what) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) {
+    throw InputError(path + ": " + what + " is a folder, expected a file path");
+  }
+  const fs::path p(path);
+  const fs::path parent = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  if (!fs::is_directory(parent, ec)) {
+    throw InputError(path + ": " + what + ": folder " + parent.string() + " does not exist");
+  }
+  const std::string probe =
+      (parent / ("." + p.filename().string() + ".probe-" + std::to_string(getpid()))).string();
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
+  if (fd < 0) {
+    throw InputError(path + ": " + what + " cannot be written (folder " + parent.string() + ": " +
+                     std::strerror(errno) + ")");
+  }
+  ::close(fd);
+  ::unlink(probe.c_str());
+  if (fs::exists(path, ec) && ::access(path.c_str(), W_OK) != 0) {
+    throw InputError(path + ": " + what + " exists and is not writable");
+  }
+}
+
+std::vector<std::string> RemoveStaleStaging(const std::string& out_dir) {
+  std::vector<std::string> removed;
+  const fs::path out(out_dir);
+  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
+  const std::string prefix = "." + out.filename().string() + ".partial-";
+  std::error_code ec;
+  if (!fs::is_directory(parent, ec)) return removed;
+  for (const auto& e : fs::directory_iterator(parent, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind(prefix, 0) != 0) continue;
+    std::string pid_text = n.substr(prefix.size());
+    if (pid_text.size() > 4 && pid_text.compare(pid_text.size() - 4, 4, ".old") == 0)
+      pid_text.resize(pid_text.size() - 4);
+    if (pid_text.empty() || pid_text.find_first_not_of("0123456789") != std::string::npos) continue;
+    const long pid = std::strtol(pid_text.c_str(), nullptr, 10);
+    if (pid == getpid() || pid <= 0) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // still running
+    fs::remove_all(e.path(), ec);
+    if (!ec) removed.push_back(e.path().string());
+  }
+  return removed;
+}
 
 void ReprojectOptions::ReadConfig(const ConfigMap& config) {
   if (config.Has("propagation"))
@@ -86,11 +384,15 @@ void ReprojectOptions::ReadConfig(const ConfigMap& config) {
   config.Finish();
 }
 
+static const char* RefineName(RefineMode m) {
+  return m == RefineMode::kNone ? "none" : m == RefineMode::kPairwise ? "pairwise" : "global";
+}
+
 void ReprojectOptions::Write(ConfigWriter* w) const {
   w->Set("capture", capture_dir);
   w->Set("labelled_frame", labelled_frame);
   w->Set("depth_scale", depth_scale);
-  w->Set("icp_enabled", icp);
+  w->Set("refine", RefineName(refine));
   w->BeginMap("propagation");
   propagation.Write(w);
   w->EndMap();
@@ -104,10 +406,160 @@ void ReprojectOptions::Check() const {
   if (label_specs.empty())
     throw InputError("--label FILE is required (LabelMe JSON or label PNGs)");
   if (out_dir.empty() && write_images) throw InputError("--out DIR is required");
-  if (depth_scale < 0) throw InputError("--depth-scale must be > 0 (stored units per metre)");
+  if (depth_scale < 0 || !std::isfinite(depth_scale))
+    throw InputError("--depth-scale must be > 0 (stored units per metre)");
   propagation.Check();
-  if (icp) icp_options.Check();
+  if (refine != RefineMode::kNone) icp_options.Check();
 }
+
+namespace {
+
+// Checks every output path before any work, and sets up the staging folder.
+std::string PrepareOutputs(const ReprojectOptions& o, std::vector<std::string>* warnings) {
+  if (!o.report_path.empty()) CheckWritableFile(o.report_path, "--report");
+  if (!o.hdf5_path.empty()) CheckWritableFile(o.hdf5_path, "--hdf5");
+  if (!o.write_images) return "";
+  const fs::path out(o.out_dir);
+  std::error_code ec;
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec)) {
+    throw InputError(o.out_dir + ": --out exists and is a file, expected a folder");
+  }
+  if (fs::exists(out, ec) && !fs::is_empty(out, ec) && !o.overwrite) {
+    throw InputError(o.out_dir + ": output folder exists and is not empty (use --overwrite)");
+  }
+  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
+  if (!fs::is_directory(parent, ec)) {
+    throw InputError(parent.string() + ": parent folder of --out does not exist");
+  }
+  for (const std::string& r : RemoveStaleStaging(o.out_dir)) {
+    warnings->push_back("removed " + r + " left by a run that was killed");
+  }
+  const std::string staging =
+      (parent / ("." + out.filename().string() + ".partial-" + std::to_string(getpid()))).string();
+  fs::remove_all(staging, ec);
+  if (!fs::create_directory(staging, ec)) {
+    throw InputError(parent.string() + ": cannot create the staging folder " + staging + " (" +
+                     ec.message() + ")");
+  }
+  return staging;
+}
+
+// Labels of frame `target` from every labelled frame, nearest view first: a pixel takes the
+// label of the nearest labelled frame that reaches it.
+struct Propagated {
+  LabelSet labels;
+  PropagationStats stats;  // against the nearest labelled frame
+  int64_t labelled_pixels = 0;
+};
+
+Propagated PropagateFromAll(const std::vector<FrameData>& data, const std::vector<int>& order,
+                            const std::vector<LabelSet>& hand_of_frame,
+                            const std::vector<Eigen::Matrix4d>& world_from, int target,
+                            const PropagationOptions& p) {
+  Propagated out;
+  Raster<uint8_t> taken;
+  for (size_t k = 0; k < order.size(); ++k) {
+    const int l = order[k];
+    const Eigen::Matrix4d l_from_t = InverseRigid(world_from[l]) * world_from[target];
+    PropagationResult res =
+        PropagateLabels(data[l].view(), hand_of_frame[l], data[target].view(), l_from_t, p);
+    if (k == 0) {
+      out.stats = res.stats;
+      taken = Raster<uint8_t>(res.fate.width, res.fate.height, 1, 0);
+      out.labels = std::move(res.labels);
+      for (size_t i = 0; i < res.fate.data.size(); ++i) {
+        const auto f = static_cast<PixelFate>(res.fate.data[i]);
+        taken.data[i] = f == PixelFate::kLabelled || f == PixelFate::kSplatted;
+      }
+      continue;
+    }
+    auto fill8 = [&](Raster<uint8_t>* dst, const Raster<uint8_t>& src, uint8_t none, size_t i) {
+      if (src.empty()) return;
+      if (dst->empty()) *dst = Raster<uint8_t>(src.width, src.height, 1, none);
+      dst->data[i] = src.data[i];
+    };
+    for (size_t i = 0; i < res.fate.data.size(); ++i) {
+      const auto f = static_cast<PixelFate>(res.fate.data[i]);
+      if (taken.data[i] || !(f == PixelFate::kLabelled || f == PixelFate::kSplatted)) continue;
+      taken.data[i] = 1;
+      fill8(&out.labels.suction, res.labels.suction, kLabelIgnore, i);
+      fill8(&out.labels.finger, res.labels.finger, kLabelIgnore, i);
+      fill8(&out.labels.material, res.labels.material, kMaterialNone, i);
+      if (!res.labels.finger_angles.empty()) {
+        if (out.labels.finger_angles.empty())
+          out.labels.finger_angles = Raster<uint16_t>(res.fate.width, res.fate.height, 1, 0);
+        out.labels.finger_angles.data[i] = res.labels.finger_angles.data[i];
+      }
+    }
+  }
+  for (uint8_t t : taken.data) out.labelled_pixels += t;
+  return out;
+}
+
+// Fuses the hand labels of several labelled frames in 3D: each labelled frame's maps become
+// the vote of every labelled frame that sees the same surface (its own included).
+std::vector<LabelSet> FuseHandLabels(const std::vector<FrameData>& data,
+                                     const std::vector<int>& labelled,
+                                     const std::vector<LabelSet>& hand_of_frame,
+                                     const std::vector<Eigen::Matrix4d>& world_from,
+                                     const PropagationOptions& p) {
+  std::vector<LabelSet> fused = hand_of_frame;
+  if (labelled.size() < 2) return fused;
+  for (int a : labelled) {
+    std::vector<LabelSet> seen;
+    for (int b : labelled) {
+      if (b == a) continue;
+      PropagationOptions q = p;
+      q.splat_missing_depth = false;
+      seen.push_back(PropagateLabels(data[b].view(), hand_of_frame[b], data[a].view(),
+                                     InverseRigid(world_from[b]) * world_from[a], q)
+                         .labels);
+    }
+    auto fuse = [&](Raster<uint8_t> LabelSet::*map, bool class_map, uint8_t none) {
+      std::vector<const Raster<uint8_t>*> votes{&(hand_of_frame[a].*map)};
+      for (const LabelSet& s : seen) votes.push_back(&(s.*map));
+      bool any = false;
+      int w = 0, h = 0;
+      for (const Raster<uint8_t>* v : votes) {
+        if (!v->empty()) any = true, w = v->width, h = v->height;
+      }
+      if (!any) return;
+      Raster<uint8_t> out(w, h, 1, none);
+      FuseMap(votes, class_map, none, &out);
+      fused[a].*map = std::move(out);
+    };
+    fuse(&LabelSet::suction, true, kLabelIgnore);
+    fuse(&LabelSet::finger, true, kLabelIgnore);
+    fuse(&LabelSet::material, false, kMaterialNone);
+    // Angle bits stay the frame's own where the fused finger map still says success.
+    if (!fused[a].finger_angles.empty() && !fused[a].finger.empty()) {
+      for (size_t i = 0; i < fused[a].finger_angles.data.size(); ++i) {
+        if (fused[a].finger.data[i] != kLabelSuccess) fused[a].finger_angles.data[i] = 0;
+      }
+    }
+  }
+  return fused;
+}
+
+void WriteFrameOutputs(const std::string& base, const LabelSet& labels,
+                       const Raster<uint8_t>& rgb) {
+  const Raster<uint8_t>* overlay = nullptr;
+  if (!labels.suction.empty()) {
+    WriteRawPng(base + ".suction.png", labels.suction);
+    WritePngLabel(base + ".suction.palette.png", labels.suction);
+    overlay = &labels.suction;
+  }
+  if (!labels.finger.empty()) {
+    WriteRawPng(base + ".finger.png", labels.finger);
+    WritePngLabel(base + ".finger.palette.png", labels.finger);
+    if (!overlay) overlay = &labels.finger;
+  }
+  if (!labels.finger_angles.empty()) WriteRawPng(base + ".finger_angles.png", labels.finger_angles);
+  if (!labels.material.empty()) WriteRawPng(base + ".material.png", labels.material);
+  if (overlay) WritePngOverlay(base + ".overlay.png", rgb, *overlay);
+}
+
+}  // namespace
 
 ReprojectReport RunReproject(const ReprojectOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -116,156 +568,168 @@ ReprojectReport RunReproject(const ReprojectOptions& options) {
   CaptureDescription capture = DescribeCapture(options.capture_dir);
   if (options.depth_scale > 0) capture.depth_scale = options.depth_scale;
   const std::vector<CaptureFrame> frames = ListCaptureFrames(capture);
+  const int n = static_cast<int>(frames.size());
   report.capture_dir = options.capture_dir;
   report.capture_source = capture.source;
+  report.refine_mode = RefineName(options.refine);
 
-  // Which frame was labelled: given, or named by a LabelMe file's imagePath.
-  int li = -1;
-  if (!options.labelled_frame.empty()) {
-    li = FindFrame(frames, options.labelled_frame);
-  } else {
-    for (const std::string& spec : options.label_specs) {
-      if (fs::path(spec).extension() != ".json" || !fs::exists(spec)) continue;
-      const std::string image = fs::path(LabelMeImagePath(spec)).filename().string();
-      for (size_t i = 0; i < frames.size() && li < 0; ++i) {
-        if (!image.empty() && fs::path(frames[i].color_path).filename().string() == image) {
-          li = static_cast<int>(i);
-        }
-      }
-    }
-    if (li < 0) {
-      throw InputError(
-          "which frame is labelled? give --labelled-frame NAME (no LabelMe imagePath "
-          "names a colour image of " +
-          options.capture_dir + ")");
-    }
-  }
-  report.labelled_frame = frames[li].name;
-  const RgbdImages labelled_images = LoadFrameImages(frames[li], capture);
+  const std::vector<LabelGroup> groups = GroupLabels(options, frames);
+  std::vector<int> labelled;
+  for (const LabelGroup& g : groups) labelled.push_back(g.frame);
+  for (int l : labelled) report.labelled_frames.push_back(frames[l].name);
   const LabelMeOptions label_me = options.label_names_file.empty()
                                       ? LabelMeOptions{}
                                       : LabelMeOptions::FromFile(options.label_names_file);
-  const LabelSet hand = LoadHandLabel(options.label_specs, labelled_images.intrinsics.width,
-                                      labelled_images.intrinsics.height, label_me);
+  std::vector<FrameData> data(n);
+  std::vector<LabelSet> hand_of_frame(n);
+  for (const LabelGroup& g : groups) {
+    data[g.frame].images = LoadFrameImages(frames[g.frame], capture);
+    hand_of_frame[g.frame] =
+        LoadHandLabel(g.specs, data[g.frame].images.intrinsics.width,
+                      data[g.frame].images.intrinsics.height, label_me, &report.warnings);
+  }
   {
+    // The resolved config records what was used: labelled frames and depth scale.
+    ReprojectOptions used = options;
+    std::string names;
+    for (const std::string& s : report.labelled_frames) names += (names.empty() ? "" : ",") + s;
+    used.labelled_frame = names;
+    used.depth_scale = capture.depth_scale;
     ConfigWriter w;
-    options.Write(&w);
+    used.Write(&w);
     report.config_yaml = w.Text();
   }
-
-  // Stage every output in a sibling folder, renamed into place when all is written.
-  std::string staging;
-  if (options.write_images) {
-    const fs::path out(options.out_dir);
-    if (fs::exists(out) && !(fs::is_directory(out) && fs::is_empty(out)) && !options.overwrite) {
-      throw InputError(options.out_dir +
-                       ": output folder exists and is not empty (use --overwrite)");
-    }
-    const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
-    if (!fs::is_directory(parent)) {
-      throw InputError(parent.string() + ": parent folder of --out does not exist");
-    }
-    staging = (parent / ("." + out.filename().string() + ".partial-" + std::to_string(getpid())))
-                  .string();
-    fs::remove_all(staging);
-    fs::create_directory(staging);
-  }
-  const bool want_hdf5 = !options.hdf5_path.empty();
-
-  std::vector<FrameReport> reports(frames.size());
-  std::vector<ViewRecord> views(want_hdf5 ? frames.size() : 0);
-  std::vector<std::exception_ptr> errors(frames.size());
-  const Eigen::Matrix4d labelled_from_world = InverseRigid(frames[li].world_from_cam);
-  const DepthView labelled_view{labelled_images.intrinsics, &labelled_images.depth_m};
-
-  auto process = [&](size_t i) {
-    const CaptureFrame& f = frames[i];
-    FrameReport& fr = reports[i];
-    fr.name = f.name;
-    fr.is_labelled = static_cast<int>(i) == li;
-    const RgbdImages images =
-        static_cast<int>(i) == li ? labelled_images : LoadFrameImages(f, capture);
-    const DepthView target_view{images.intrinsics, &images.depth_m};
-    const Eigen::Matrix4d given = labelled_from_world * f.world_from_cam;
-    Eigen::Matrix4d used = given;
-    LabelSet labels;
-    if (fr.is_labelled) {
-      labels = hand;
-      PropagationResult self =
-          PropagateLabels(labelled_view, hand, target_view, given, options.propagation);
-      fr.stats = fr.stats_given = self.stats;
-    } else {
-      if (options.icp) {
-        fr.icp = RefinePose(labelled_view, target_view, given, options.icp_options);
-        if (fr.icp.accepted) used = fr.icp.labelled_from_target;
-      }
-      PropagationResult res =
-          PropagateLabels(labelled_view, hand, target_view, used, options.propagation);
-      fr.stats = res.stats;
-      fr.stats_given =
-          fr.icp.accepted
-              ? PropagateLabels(labelled_view, hand, target_view, given, options.propagation).stats
-              : res.stats;
-      labels = std::move(res.labels);
-    }
-    fr.world_from_cam = frames[li].world_from_cam * used;
-    if (options.write_images) {
-      const std::string base = (fs::path(staging) / f.name).string();
-      const Raster<uint8_t>* overlay = nullptr;
-      if (!labels.suction.empty()) {
-        WriteRawPng(base + ".suction.png", labels.suction);
-        WritePngLabel(base + ".suction.palette.png", labels.suction);
-        overlay = &labels.suction;
-      }
-      if (!labels.finger.empty()) {
-        WriteRawPng(base + ".finger.png", labels.finger);
-        WritePngLabel(base + ".finger.palette.png", labels.finger);
-        if (!overlay) overlay = &labels.finger;
-      }
-      if (!labels.finger_angles.empty())
-        WriteRawPng(base + ".finger_angles.png", labels.finger_angles);
-      if (overlay) WritePngOverlay(base + ".overlay.png", images.rgb, *overlay);
-    }
-    if (want_hdf5) {
-      ViewRecord& v = views[i];
-      v.intrinsics = images.intrinsics;
-      v.world_from_cam = fr.world_from_cam;
-      v.rgb = images.rgb;
-      v.depth = images.depth_m;
-      if (!labels.suction.empty()) v.labels_u8["suction"] = labels.suction;
-      if (!labels.finger.empty()) v.labels_u8["finger"] = labels.finger;
-      if (!labels.finger_angles.empty()) v.labels_u16["finger_angles"] = labels.finger_angles;
-    }
-  };
+  const std::string staging = PrepareOutputs(options, &report.warnings);
+  const int jobs = std::max(1, ResolveJobs(options.jobs));
+  const bool refine = options.refine != RefineMode::kNone;
 
   try {
-    ProgressLine progress("reproject", static_cast<long long>(frames.size()));
-    std::atomic<size_t> next{0}, done{0};
-    const int jobs =
-        std::max(1, std::min<int>(ResolveJobs(options.jobs), static_cast<int>(frames.size())));
-    auto worker = [&]() {
-      for (size_t i = next++; i < frames.size(); i = next++) {
-        try {
-          process(i);
-        } catch (...) {
-          errors[i] = std::current_exception();
-        }
-        progress.Update(static_cast<long long>(++done));
+    ProgressLine progress("reproject", static_cast<long long>(2 * n));
+    // 1. Every frame's images (and ICP cloud).
+    ParallelFor(
+        n, jobs,
+        [&](size_t i) {
+          if (data[i].images.depth_m.empty()) data[i].images = LoadFrameImages(frames[i], capture);
+          if (refine)
+            data[i].cloud = std::make_unique<IcpCloud>(data[i].view(), options.icp_options);
+        },
+        &progress);
+    // 2. Poses. Each frame's reference: the nearest labelled frame by the given poses.
+    std::vector<Eigen::Matrix4d> given(n), used(n);
+    for (int i = 0; i < n; ++i) given[i] = used[i] = frames[i].world_from_cam;
+    std::vector<int> reference(n);
+    std::vector<std::vector<int>> order(n);
+    for (int i = 0; i < n; ++i) {
+      order[i] = labelled;
+      std::stable_sort(order[i].begin(), order[i].end(), [&](int a, int b) {
+        return ViewDistance(given[a], given[i]) < ViewDistance(given[b], given[i]);
+      });
+      if (std::find(labelled.begin(), labelled.end(), i) != labelled.end()) {
+        order[i].erase(std::find(order[i].begin(), order[i].end(), i));
+        order[i].insert(order[i].begin(), i);
       }
-    };
-    std::vector<std::thread> pool;
-    for (int j = 1; j < jobs; ++j) pool.emplace_back(worker);
-    worker();
-    for (std::thread& t : pool) t.join();
-    progress.Finish();
-    // The first failing frame in capture order decides the message (same whatever --jobs).
-    for (const std::exception_ptr& e : errors) {
-      if (e) std::rethrow_exception(e);
+      reference[i] = order[i].front();
     }
+    std::vector<RefinementReport> refinement(n);
+    const auto tr = std::chrono::steady_clock::now();
+    if (options.refine == RefineMode::kPairwise) {
+      ParallelFor(n, jobs, [&](size_t i) {
+        if (reference[i] == static_cast<int>(i)) return;
+        RefinementReport& r = refinement[i];
+        const int l = reference[i];
+        r.attempted = true;
+        r.icp = RefinePose(*data[l].cloud, *data[i].cloud, InverseRigid(given[l]) * given[i],
+                           options.icp_options);
+        if (!r.icp.converged || !r.icp.accepted) {
+          r.reason =
+              "rejected: " + (r.icp.message.empty() ? std::string("ICP failed") : r.icp.message);
+          r.agreement_before = r.agreement_after = DepthAgreementShare(
+              data[l], data[i], InverseRigid(given[l]) * given[i], options.propagation);
+          return;
+        }
+        DecideRefinement(data[l], data[i], given[l], given[i], given[l] * r.icp.refined,
+                         options.propagation, &r, &used[i]);
+      });
+    } else if (options.refine == RefineMode::kGlobal) {
+      std::vector<IcpResult> icp_to_ref(n);
+      const std::vector<Eigen::Matrix4d> solved = RefineGlobal(
+          frames, data, labelled, reference, options, jobs, &icp_to_ref, &report.warnings);
+      // The anchor (first labelled frame) keeps its pose; every other frame, labelled ones
+      // included, keeps its solved pose only if agreement with its reference improves.
+      ParallelFor(n, jobs, [&](size_t i) {
+        RefinementReport& r = refinement[i];
+        r.icp = icp_to_ref[i];
+        if (static_cast<int>(i) == labelled.front()) return;
+        r.attempted = true;
+        const int l = reference[i] == static_cast<int>(i) ? labelled.front() : reference[i];
+        DecideRefinement(data[l], data[i], solved[l], given[i], solved[i], options.propagation, &r,
+                         &used[i]);
+        if (r.accepted) r.reason = "global " + r.reason;
+      });
+      // A labelled frame whose pose changed is the reference of others: re-check them with the
+      // pose actually used for it.
+      for (int i = 0; i < n; ++i) {
+        const int l = reference[i];
+        if (l == i || !refinement[i].accepted || used[l] == solved[l]) continue;
+        DecideRefinement(data[l], data[i], used[l], given[i], solved[i], options.propagation,
+                         &refinement[i], &used[i]);
+      }
+    }
+    report.seconds_refine =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - tr).count();
+    // 3. Hand labels of several frames fused in 3D, then every frame from its nearest views.
+    const std::vector<LabelSet> fused =
+        FuseHandLabels(data, labelled, hand_of_frame, used, options.propagation);
+    std::vector<FrameReport> reports(n);
+    const bool want_hdf5 = !options.hdf5_path.empty();
+    std::vector<ViewRecord> views(want_hdf5 ? n : 0);
+    ParallelFor(
+        n, jobs,
+        [&](size_t i) {
+          FrameReport& fr = reports[i];
+          fr.name = frames[i].name;
+          fr.is_labelled = reference[i] == static_cast<int>(i);
+          fr.reference = frames[reference[i]].name;
+          fr.refinement = refinement[i];
+          fr.world_from_cam = used[i];
+          Propagated p = PropagateFromAll(data, order[i], fused, used, static_cast<int>(i),
+                                          options.propagation);
+          if (fr.is_labelled) {
+            // The labelled frame keeps its (fused) hand label everywhere, depth or not.
+            p.labels = fused[i];
+            p.labelled_pixels = p.stats.pixels;
+          }
+          fr.stats = p.stats;
+          fr.labelled_pixels = p.labelled_pixels;
+          if (!p.labels.suction.empty())
+            fr.class_pixels["suction"] = CountClasses(p.labels.suction);
+          if (!p.labels.finger.empty()) fr.class_pixels["finger"] = CountClasses(p.labels.finger);
+          if (!p.labels.material.empty())
+            fr.class_pixels["material"] = CountClasses(p.labels.material);
+          if (options.write_images) {
+            WriteFrameOutputs((fs::path(staging) / frames[i].name).string(), p.labels,
+                              data[i].images.rgb);
+          }
+          if (want_hdf5) {
+            ViewRecord& v = views[i];
+            v.intrinsics = data[i].images.intrinsics;
+            v.world_from_cam = used[i];
+            v.rgb = data[i].images.rgb;
+            v.depth = data[i].images.depth_m;
+            if (!p.labels.material.empty()) v.material = p.labels.material;
+            if (!p.labels.suction.empty()) v.labels_u8["suction"] = p.labels.suction;
+            if (!p.labels.finger.empty()) v.labels_u8["finger"] = p.labels.finger;
+            if (!p.labels.finger_angles.empty())
+              v.labels_u16["finger_angles"] = p.labels.finger_angles;
+          }
+        },
+        nullptr);
+    progress.Update(2 * n);
+    progress.Finish();
     report.frames = std::move(reports);
     for (const FrameReport& fr : report.frames) {
-      if (fr.icp.attempted && !fr.icp.accepted) {
-        report.warnings.push_back("frame " + fr.name + ": ICP rejected: " + fr.icp.message);
+      if (fr.refinement.attempted && !fr.refinement.accepted) {
+        report.warnings.push_back("frame " + fr.name + ": refinement " + fr.refinement.reason);
       }
     }
     report.seconds_total =
@@ -286,7 +750,7 @@ ReprojectReport RunReproject(const ReprojectOptions& options) {
       WriteScene(options.hdf5_path, scene);
     }
     if (!options.report_path.empty()) {
-      const std::string tmp = options.report_path + ".partial";
+      const std::string tmp = options.report_path + ".partial-" + std::to_string(getpid());
       WriteTextFile(tmp, json);
       fs::rename(tmp, options.report_path);
     }
@@ -318,77 +782,112 @@ std::string ReportJson(const ReprojectReport& r) {
   j["git_sha"] = BingraspGitSha();
   j["capture"] = r.capture_dir;
   j["capture_description"] = r.capture_source;
-  j["labelled_frame"] = r.labelled_frame;
+  j["labelled_frames"] = r.labelled_frames;
+  j["labelled_frame"] = r.labelled_frames.empty() ? "" : r.labelled_frames.front();
+  j["refine"] = r.refine_mode;
   j["config"] = r.config_yaml;
   j["seconds_total"] = r.seconds_total;
+  j["seconds_refine"] = r.seconds_refine;
   j["warnings"] = r.warnings;
   nlohmann::json frames = nlohmann::json::array();
-  double sum_labelled = 0, sum_agree = 0;
-  int targets = 0;
+  double sum_labelled = 0, sum_agree = 0, sum_cover = 0;
+  int targets = 0, accepted = 0, rejected = 0;
   for (const FrameReport& f : r.frames) {
-    nlohmann::json fj = StatsJson(f.stats);
+    nlohmann::json fj = StatsJson(f);
     fj["frame"] = f.name;
     fj["role"] = f.is_labelled ? "labelled" : "target";
+    fj["reference"] = f.reference;
     std::vector<double> pose(16);
     for (int k = 0; k < 16; ++k) pose[k] = f.world_from_cam(k / 4, k % 4);
     fj["world_from_cam"] = pose;
-    nlohmann::json icp;
-    icp["attempted"] = f.icp.attempted;
-    if (f.icp.attempted) {
-      icp["accepted"] = f.icp.accepted;
-      icp["correction_mm"] = f.icp.correction_m * 1000;
-      icp["correction_deg"] = f.icp.correction_deg;
-      icp["rms_mm"] = f.icp.rms_m * 1000;
-      icp["points"] = f.icp.points;
-      icp["message"] = f.icp.message;
-      icp["depth_agreement_share_given_pose"] = Share(f.stats_given.agreed, f.stats_given.compared);
-      icp["median_depth_residual_mm_given_pose"] = f.stats_given.median_abs_residual_m * 1000;
+    const RefinementReport& rr = f.refinement;
+    nlohmann::json ref;
+    ref["attempted"] = rr.attempted;
+    if (rr.attempted) {
+      ref["accepted"] = rr.accepted;
+      ref["reason"] = rr.reason;
+      ref["correction_m"] = rr.correction_m;
+      ref["correction_deg"] = rr.correction_deg;
+      ref["depth_agreement_share_before"] = rr.agreement_before;
+      ref["depth_agreement_share_after"] = rr.agreement_after;
+      accepted += rr.accepted;
+      rejected += !rr.accepted;
     }
-    fj["icp"] = icp;
+    if (rr.icp.attempted) {
+      ref["icp"] = {{"converged", rr.icp.converged},
+                    {"points_used", rr.icp.points},
+                    {"labelled_points_used", rr.icp.labelled_points},
+                    {"correspondences", rr.icp.correspondences},
+                    {"inlier_share", rr.icp.inlier_share},
+                    {"inlier_rms_m", rr.icp.rms_m},
+                    {"correction_m", rr.icp.correction_m},
+                    {"correction_deg", rr.icp.correction_deg},
+                    {"within_bounds", rr.icp.accepted},
+                    {"message", rr.icp.message}};
+    }
+    fj["refinement"] = ref;
     frames.push_back(fj);
     if (!f.is_labelled) {
       ++targets;
-      sum_labelled += Share(f.stats.labelled, f.stats.pixels);
+      sum_labelled += Share(f.labelled_pixels, f.stats.pixels);
       sum_agree += Share(f.stats.agreed, f.stats.compared);
+      sum_cover += Share(f.stats.covered, f.stats.labelled_surface);
     }
   }
   j["frames"] = frames;
-  j["summary"] = {{"target_frames", targets},
+  j["summary"] = {{"frames", r.frames.size()},
+                  {"target_frames", targets},
                   {"mean_labelled_share", targets ? sum_labelled / targets : 0.0},
-                  {"mean_depth_agreement_share", targets ? sum_agree / targets : 0.0}};
+                  {"mean_coverage_share", targets ? sum_cover / targets : 0.0},
+                  {"mean_depth_agreement_share", targets ? sum_agree / targets : 0.0},
+                  {"refinement_accepted", accepted},
+                  {"refinement_rejected", rejected},
+                  {"warnings", r.warnings.size()}};
   return j.dump(2) + "\n";
 }
 
 void PrintReportTable(const ReprojectReport& r, std::ostream& out) {
-  char line[320];
-  out << "labelled frame: " << r.labelled_frame << "   capture: " << r.capture_dir << " ("
-      << r.capture_source << ")\n";
-  std::snprintf(line, sizeof line, "%-16s %9s %9s %9s %9s %9s %9s %10s %9s %9s\n", "frame",
-                "labelled", "no_depth", "outside", "occluded", "splatted", "agree", "resid_mm",
-                "icp_mm", "icp_deg");
+  char line[400];
+  std::string labelled;
+  for (const std::string& s : r.labelled_frames) labelled += (labelled.empty() ? "" : ", ") + s;
+  out << "labelled: " << labelled << "   capture: " << r.capture_dir << " (" << r.capture_source
+      << ")   refine: " << r.refine_mode << "\n";
+  std::snprintf(line, sizeof line, "%-14s %7s %7s %7s %7s %7s %7s %8s %7s %7s %7s %6s  %s\n",
+                "frame", "cover", "agree", "normal", "label", "occl", "before", "icp_pts", "rms_mm",
+                "corr_mm", "corr_dg", "", "refinement");
   out << line;
   auto pct = [](int64_t a, int64_t b) { return 100.0 * Share(a, b); };
   for (const FrameReport& f : r.frames) {
     const PropagationStats& s = f.stats;
-    char icp_mm[32] = "-", icp_deg[32] = "-";
-    if (f.icp.attempted && f.icp.converged) {
-      std::snprintf(icp_mm, sizeof icp_mm, "%.1f%s", f.icp.correction_m * 1000,
-                    f.icp.accepted ? "" : "!");
-      std::snprintf(icp_deg, sizeof icp_deg, "%.2f%s", f.icp.correction_deg,
-                    f.icp.accepted ? "" : "!");
+    const RefinementReport& rr = f.refinement;
+    char before[32] = "-", pts[32] = "-", rms[32] = "-", cm[32] = "-", cd[32] = "-";
+    if (rr.attempted) std::snprintf(before, sizeof before, "%.1f%%", 100 * rr.agreement_before);
+    if (rr.icp.converged) {
+      std::snprintf(pts, sizeof pts, "%d", rr.icp.points);
+      std::snprintf(rms, sizeof rms, "%.2f", rr.icp.rms_m * 1000);
     }
+    if (rr.attempted) {
+      std::snprintf(cm, sizeof cm, "%.1f", rr.correction_m * 1000);
+      std::snprintf(cd, sizeof cd, "%.2f", rr.correction_deg);
+    }
+    std::string what = f.is_labelled ? "(hand label)" : rr.attempted ? rr.reason : "-";
+    if (what.size() > 60) what = what.substr(0, 57) + "...";
     std::snprintf(line, sizeof line,
-                  "%-16s %8.1f%% %8.1f%% %8.1f%% %8.1f%% %8.1f%% %8.1f%% %10.2f %9s %9s%s\n",
-                  f.name.c_str(), pct(s.labelled, s.pixels),
-                  pct(s.no_depth + s.no_labelled_depth, s.pixels), pct(s.outside_view, s.pixels),
-                  pct(s.occluded, s.pixels), pct(s.splatted, s.pixels), pct(s.agreed, s.compared),
-                  s.median_abs_residual_m * 1000, icp_mm, icp_deg,
-                  f.is_labelled ? "  (hand label)" : "");
+                  "%-14s %6.1f%% %6.1f%% %6.1f%% %6.1f%% %6.1f%% %7s %8s %7s %7s %7s %6s  %s\n",
+                  f.name.c_str(), pct(s.covered, s.labelled_surface), pct(s.agreed, s.compared),
+                  pct(s.labelled, s.agreed), pct(f.labelled_pixels, s.pixels),
+                  pct(s.occluded, s.pixels), before, pts, rms, cm, cd,
+                  rr.attempted ? (rr.accepted ? "used" : "kept") : "", what.c_str());
     out << line;
   }
-  out << "shares of all pixels; agree = depth within tau among pixels both frames see; "
-         "! = ICP correction rejected\n";
-  std::snprintf(line, sizeof line, "total %.2f s\n", r.seconds_total);
+  out << "cover = share of the reference (nearest labelled) frame's pixels with depth that this "
+         "frame sees; agree = depth within tau among co-visible pixels (no normal test); "
+         "normal = share of those passing the normal test; label = pixels given a label; "
+         "occl = depth or normal disagrees; before = agree with the given pose; icp_pts = ICP "
+         "target points (finest voxel); rms = ICP inlier point-to-plane RMS; corr = refined vs "
+         "given pose; used/kept = refined / given pose used\n";
+  std::snprintf(line, sizeof line, "total %.2f s (refinement %.2f s)\n", r.seconds_total,
+                r.seconds_refine);
   out << line;
 }
 

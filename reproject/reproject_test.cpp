@@ -77,7 +77,7 @@ TEST_F(ReprojectTool, WritesLabelsOverlaysReportAndHdf5) {
   options_.hdf5_path = root_ + "/all.h5";
   const ReprojectReport r = RunReproject(options_);
   ASSERT_EQ(r.frames.size(), 3u);
-  EXPECT_EQ(r.labelled_frame, "frame-000011");
+  EXPECT_EQ(r.labelled_frames.at(0), "frame-000011");
   for (const char* f : {"frame-000010", "frame-000011", "frame-000012"}) {
     for (const char* s : {".suction.png", ".suction.palette.png", ".overlay.png"}) {
       EXPECT_TRUE(fs::exists(options_.out_dir + "/" + f + s)) << f << s;
