@@ -147,7 +147,10 @@ test_reproject() {
   local label="$repo/samples/labelme/7scenes-chess-frame-000150.json"
   expect_exit 0 "reproject --help" "$rep" --help
   expect_in "(1000 = mm, 4000 = L515)" "reproject --help gives depth units"
-  expect_in "--tau-min-mm" "reproject --help lists the tolerance option"
+  expect_in "--tau-min-m" "reproject --help lists the tolerance option"
+  expect_in "--refine" "reproject --help lists the pose refinement modes"
+  expect_exit 2 "reproject with --capture a file" "$rep" --capture "$label" --label "$label" --out "$tmp/r0"
+  expect_in "is a file, expected a capture folder" "--capture FILE: the message says it is a file"
   expect_exit 2 "reproject with an unknown option" "$rep" --bogus
   expect_exit 2 "reproject of a missing capture" "$rep" --capture "$tmp/nope" --label "$label" --out "$tmp/r0"
   expect_in "nope" "missing capture: the message names it"
@@ -186,6 +189,20 @@ test_reproject() {
     "$rep" --capture "$tmp/cap" --label "$label" --out "$tmp/r4"
   expect_in "frame-000158.pose.txt" "frame without pose: the message names the file"
   if [ ! -e "$tmp/r4" ]; then pass "bad input leaves no output folder"; else fail "bad input left $tmp/r4"; fi
+  # Batch: a good copy and the capture without a pose; the good one finishes, exit 1.
+  mkdir -p "$tmp/batch/good"
+  cp "$cap"/* "$tmp/batch/good/"
+  cp "$label" "$tmp/batch/good/"
+  mv "$tmp/cap" "$tmp/batch/bad"
+  cp "$label" "$tmp/batch/bad/"
+  expect_exit 1 "reproject --batch with one failing capture" \
+    "$rep" --batch "$tmp/batch" --out "$tmp/rb" --jobs 2
+  expect_in "frame-000158.pose.txt" "batch: the failing capture's error names the file"
+  if [ -f "$tmp/rb/summary.json" ] && [ -f "$tmp/rb/good/report.json" ] && [ ! -e "$tmp/rb/bad" ]; then
+    pass "batch writes the good capture and the summary"
+  else
+    fail "batch writes the good capture and the summary" "$(ls -R "$tmp/rb" | head)"
+  fi
 }
 
 # ------------------------------------------- bingrasp-gen + bingrasp-annotate (gen, annotate)
