@@ -39,7 +39,7 @@ TEST(ReprojectOptionTables, EveryStructRoundTrips) {
   ExpectOptionsRoundTrip<IcpOptions>();
   ExpectOptionsRoundTrip<PropagationOptions>();
   ReprojectOptions o = WithInputs(ReprojectOptions());
-  o.icp = true;
+  o.refine = RefineMode::kPairwise;
   o.depth_scale = 4000;
   o.propagation.splat_missing_depth = true;
   ExpectOptionsRoundTrip<ReprojectOptions>(
