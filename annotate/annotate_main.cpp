@@ -17,6 +17,7 @@
 #include "formats/error.h"
 #include "formats/image_io.h"
 #include "formats/manifest.h"
+#include "formats/mesh.h"
 #include "formats/scene_io.h"
 #include "geometry/scene_geometry.h"
 
@@ -28,6 +29,7 @@ namespace {
 struct Options {
   std::string input;
   std::string gripper_path;
+  std::string objects_path;  // "" = the dataset's / the scene's
   int jobs = 0;
   int stride = 0;  // 0: the scene config's (or the default)
   bool preview = false;
@@ -39,19 +41,50 @@ struct LoadedLibrary {
   std::unique_ptr<RaycastAssets> meshes;
 };
 
-std::string ResolveManifestPath(const std::string& manifest, const std::string& scene_path) {
-  if (manifest.empty()) {
-    throw InputError(scene_path + ": the scene has no 'manifest' attribute (object manifest path)");
-  }
-  fs::path p(manifest);
-  if (p.is_absolute() || fs::exists(p)) return p.string();
-  // A relative manifest path: try beside the scene file and its dataset folder.
+// The object manifest a scene was made from: --objects if given; else the dataset's
+// (dataset.json's objects_manifest, relative to the dataset folder); else the scene's
+// `manifest` (a file name, looked for beside the scene and its dataset folder; older files
+// hold a path). Refused when its sha256 is not the one the scene recorded.
+std::string ResolveManifestPath(const SceneRecord& scene, const std::string& scene_path,
+                                const std::string& objects_override) {
   const fs::path scene_dir = fs::path(scene_path).parent_path();
-  for (const fs::path& base : {scene_dir, scene_dir.parent_path()}) {
-    if (fs::exists(base / p)) return (base / p).string();
+  const fs::path dataset_dir = scene_dir.parent_path();
+  std::string found = objects_override;
+  std::error_code ec;
+  if (found.empty() && fs::is_regular_file(dataset_dir / "dataset.json", ec)) {
+    const DatasetManifest m = ReadDatasetManifest(dataset_dir.string());
+    if (!m.objects_manifest.empty()) {
+      const fs::path p(m.objects_manifest);
+      const fs::path resolved = p.is_absolute() ? p : dataset_dir / p;
+      if (fs::is_regular_file(resolved, ec)) found = resolved.string();
+    }
   }
-  throw InputError(scene_path + ": object manifest '" + manifest +
-                   "' (from the scene's 'manifest' attribute) does not exist");
+  if (found.empty()) {
+    if (scene.manifest_path.empty()) {
+      throw InputError(scene_path +
+                       ": the scene has no 'manifest' attribute; give the object manifest with "
+                       "--objects FILE");
+    }
+    const fs::path p(scene.manifest_path);
+    for (const fs::path& candidate : {p, scene_dir / p, dataset_dir / p}) {
+      if (fs::is_regular_file(candidate, ec)) {
+        found = candidate.string();
+        break;
+      }
+    }
+  }
+  if (found.empty()) {
+    throw InputError(scene_path + ": object manifest '" + scene.manifest_path +
+                     "' not found (not in dataset.json, nor beside the scene); give it with "
+                     "--objects FILE");
+  }
+  if (!scene.manifest_sha256.empty() && Sha256OfFile(found) != scene.manifest_sha256) {
+    throw InputError(scene_path + ": object manifest " + found +
+                     " is not the one the scene was made from (sha256 " + Sha256OfFile(found) +
+                     ", the scene recorded " + scene.manifest_sha256 +
+                     "); give the right one with --objects FILE");
+  }
+  return found;
 }
 
 // Library index of every scene object, by name; refuses changed meshes.
@@ -131,7 +164,7 @@ int Run(const Options& opt) {
   for (size_t k = 0; k < scenes.size(); ++k) {
     const std::string& path = scenes[k];
     SceneRecord scene = ReadScene(path);
-    const std::string manifest_path = ResolveManifestPath(scene.manifest_path, path);
+    const std::string manifest_path = ResolveManifestPath(scene, path, opt.objects_path);
     auto& loaded = libraries[manifest_path];
     if (!loaded) {
       loaded = std::make_unique<LoadedLibrary>();
@@ -184,6 +217,9 @@ int main(int argc, char** argv) {
       "gripper file, without re-rendering."};
   app.add_option("input", opt.input, "dataset folder or scene .h5 file")->required();
   app.add_option("--gripper", opt.gripper_path, "gripper YAML (default samples/gripper.yaml)");
+  app.add_option("--objects", opt.objects_path,
+                 "object manifest the scenes were made from (default: the dataset's, from "
+                 "dataset.json, or the scene's file name beside the dataset)");
   app.add_option("--jobs", opt.jobs, "worker threads (0 = all cores)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--stride", opt.stride, "label every N-th pixel (default: the scene config's, 1)")

@@ -80,6 +80,8 @@ std::mutex& ProgressMutex() {
   return m;
 }
 
+}  // namespace
+
 std::string FormatDuration(double s) {
   char buf[32];
   if (s < 0 || s > 1e7) return "?";
@@ -93,8 +95,6 @@ std::string FormatDuration(double s) {
   }
   return buf;
 }
-
-}  // namespace
 
 ProgressLine::ProgressLine(std::string what, long long total)
     : what_(std::move(what)), total_(total), start_s_(NowSeconds()), enabled_(isatty(2) != 0) {}

@@ -25,6 +25,9 @@ std::string DefaultSamplePath(const std::string& file_name);
 // Number of worker threads for --jobs 0 (= all cores).
 int ResolveJobs(int jobs);
 
+// "42s", "3m07s", "2h05m" ("?" for negative or absurd values).
+std::string FormatDuration(double seconds);
+
 // A progress line on stderr, redrawn in place, shown only when stderr is a terminal.
 class ProgressLine {
  public:

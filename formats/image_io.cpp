@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "formats/dataset_lock.h"
 #include "formats/error.h"
 #include "formats/labels.h"
 
@@ -21,8 +22,10 @@ namespace bingrasp {
 
 std::string TemporaryPathFor(const std::string& path, const std::string& suffix) {
   static std::atomic<long long> counter{0};
+  // pid and host let a later run tell a dead writer's leftovers from a live run's file.
+  static const std::string host = HostName();
   return path + ".tmp-" + std::to_string(static_cast<long long>(getpid())) + "-" +
-         std::to_string(counter.fetch_add(1)) + suffix;
+         std::to_string(counter.fetch_add(1)) + "@" + host + suffix;
 }
 
 void CommitTemporary(const std::string& tmp, const std::string& path) {

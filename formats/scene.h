@@ -78,8 +78,9 @@ struct SceneRecord {
   std::string git_sha;
   uint64_t seed = 0;
   int64_t scene_index = 0;
-  std::string config_yaml;    // the full resolved config
-  std::string manifest_path;  // as given
+  std::string config_yaml;      // the full resolved config
+  std::string manifest_path;    // file name of the object manifest (no folder: scenes stay pure)
+  std::string manifest_sha256;  // of the manifest file's bytes, "" in files made before it
   std::vector<SceneObject> objects;
   BinRecord bin;
   PhysicsRecord physics;

@@ -406,6 +406,8 @@ void WriteContents(hid_t file, const SceneRecord& scene, const std::vector<Image
                         scene.scene_index);
   w.AttrString(root.get(), "config", scene.config_yaml);
   w.AttrString(root.get(), "manifest", scene.manifest_path);
+  if (!scene.manifest_sha256.empty())
+    w.AttrString(root.get(), "manifest_sha256", scene.manifest_sha256);
 
   {
     Hid g = w.Group("/objects");
@@ -727,6 +729,8 @@ SceneRecord ReadSceneLocked(const std::string& path, const SceneReadOptions& opt
   s.scene_index = r.AttrNumber<int64_t>(root.get(), "/", "scene_index", H5T_NATIVE_INT64);
   s.config_yaml = r.AttrString(root.get(), "/", "config");
   s.manifest_path = r.AttrString(root.get(), "/", "manifest");
+  if (H5Aexists(root.get(), "manifest_sha256") > 0)
+    s.manifest_sha256 = r.AttrString(root.get(), "/", "manifest_sha256");
 
   {
     Hid mass_d = r.Dataset("/objects/mass_kg");
@@ -801,13 +805,15 @@ SceneRecord ReadSceneLocked(const std::string& path, const SceneReadOptions& opt
     const auto dist = r.Doubles(g + "/distortion", {5});
     for (int k = 0; k < 5; ++k) v.intrinsics.distortion[k] = dist[k];
     v.world_from_cam = r.Pose(g + "/world_from_cam");
-    if (options.images) {
+    if (options.images && !options.labels_only) {
       if (r.Exists(g + "/rgb")) v.rgb = r.Image<uint8_t>(g + "/rgb", 3);
       if (r.Exists(g + "/depth")) v.depth = r.Image<float>(g + "/depth", 1);
       if (r.Exists(g + "/depth_gt")) v.depth_gt = r.Image<float>(g + "/depth_gt", 1);
       if (r.Exists(g + "/instance")) v.instance = r.Image<uint16_t>(g + "/instance", 1);
       if (r.Exists(g + "/normals")) v.normals = r.Image<float>(g + "/normals", 3);
       if (r.Exists(g + "/material")) v.material = r.Image<uint8_t>(g + "/material", 1);
+    }
+    if (options.images) {
       for (const auto& name : r.Children(g + "/labels")) {
         const std::string p = g + "/labels/" + name;
         Hid d = r.Dataset(p);

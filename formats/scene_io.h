@@ -22,7 +22,8 @@ void WriteScene(const std::string& path, const SceneRecord& scene,
                 const SceneWriteOptions& options = {});
 
 struct SceneReadOptions {
-  bool images = true;  // false: metadata, objects, bin and per-view K/poses only
+  bool images = true;        // false: metadata, objects, bin and per-view K/poses only
+  bool labels_only = false;  // with images: only the labels/ and scores/ images
 };
 
 // Reads a scene file. Throws InputError naming the file when it is missing, not HDF5, of a

@@ -181,7 +181,7 @@ void PhysicsOptions::Write(ConfigWriter* w) const {
   w->Set("decomposition_max_triangles", decomposition_max_triangles);
   // The cache only makes runs faster, never different: the resolved folder is not recorded
   // so that the same seed gives the same bytes on every machine.
-  w->Set("cache_dir", cache_dir);
+  // cache_dir is run-level (where hulls are cached, not what they are): not in outputs.
 }
 
 void PhysicsOptions::Check() const {

@@ -14,7 +14,6 @@ int main(int argc, char** argv) {
         "labels every pixel analytically for suction and finger grasps, and writes one HDF5 "
         "file per scene (DIR/scenes/scene_XXXXXX.h5) plus DIR/dataset.json. Units: metres, "
         "kilograms, seconds. Scene i of seed S is the same in any run, on any number of jobs."};
-    int64_t scenes = 0;
     uint64_t seed = 0;
     int jobs = 0;
     app.add_option(
@@ -30,16 +29,38 @@ int main(int argc, char** argv) {
                    "gripper model for the labels (YAML); default samples/gripper.yaml")
         ->check(CLI::ExistingFile);
     app.add_option("--out", command.out_dir,
-                   "dataset folder to create; must be absent or empty unless --overwrite")
+                   "dataset folder; must be absent or empty, unless --resume, --overwrite, or a "
+                   "scene range (--scenes A:B, --shard) that joins a folder of the same dataset")
         ->required();
-    auto* scenes_opt =
-        app.add_option("--scenes", scenes, "number of scenes (default: config dataset.scenes, 10)");
+    app.add_option("--scenes", command.scenes_spec,
+                   "N = a count (scenes first_scene ... first_scene+N-1; default config "
+                   "dataset.scenes, 10), or A:B = the half-open range of scene indices A ... B-1");
+    app.add_option("--shard", command.shard_spec,
+                   "I/N: make only the scenes i of the range with i mod N == I (task I of N; "
+                   "shards interleave, so every task gets the same mix)");
+    app.add_flag("--resume", command.resume,
+                 "continue a non-empty --out of this dataset: skip whole scene files of the same "
+                 "seed, index and config, remove dead runs' temporaries, remake the rest; exit 2 "
+                 "if the folder holds another dataset");
+    app.add_flag(
+        "--no-merge", [&](int64_t) { command.merge = false; },
+        "do not rebuild dataset.json at the end (cluster tasks: a final "
+        "`bingrasp-dataset merge DIR` does it once)");
+    app.add_flag("--dry-run", command.dry_run,
+                 "validate config, manifest, meshes and gripper, print the resolved config, the "
+                 "scene and view counts, and a time and disk estimate from one probe scene; "
+                 "writes nothing");
+    app.add_option("--log-file", command.log_file,
+                   "append one line per finished scene (and the summary) to this file");
+    app.add_flag("--quiet", command.quiet,
+                 "no progress and no summary on stderr (errors and failed scenes still show)");
     auto* seed_opt = app.add_option(
         "--seed", seed, "dataset seed (default: config dataset.seed, 20240513: reproducible)");
     auto* jobs_opt =
         app.add_option("--jobs", jobs, "worker threads, one scene each; 0 = all cores (default)");
     app.add_flag("--overwrite", command.overwrite,
-                 "allow a non-empty --out: its dataset.json and scenes/*.h5 are replaced");
+                 "allow a non-empty --out: its dataset.json and scenes/*.h5 are deleted first "
+                 "(refused while another run writes into it)");
     app.add_flag("--preview", command.preview,
                  "write PNGs beside each scene file: <scene>_viewNN_{rgb,depth,instance,suction,"
                  "finger}.png");
@@ -50,7 +71,8 @@ int main(int argc, char** argv) {
       int code = app.exit(e);
       return code == 0 ? bingrasp::kExitOk : bingrasp::kExitBadInput;
     }
-    if (*scenes_opt) command.scenes = scenes;
+    command.range_given =
+        !command.shard_spec.empty() || command.scenes_spec.find(':') != std::string::npos;
     if (*seed_opt) command.seed = seed;
     if (*jobs_opt) command.jobs = jobs;
     return bingrasp::RunGen(command);

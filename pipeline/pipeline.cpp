@@ -18,6 +18,7 @@
 #include "formats/error.h"
 #include "formats/image_io.h"
 #include "formats/manifest.h"
+#include "formats/mesh.h"
 #include "formats/scene_io.h"
 
 namespace bingrasp {
@@ -50,9 +51,8 @@ GenOptions GenOptions::FromConfig(const ConfigMap& c) {
 }
 
 void GenOptions::Write(ConfigWriter* w) const {
-  w->Set("scenes", scenes);
+  // Only what changes a scene's bytes: scenes, first_scene and jobs are run-level.
   w->Set("seed", static_cast<int64_t>(seed));
-  w->Set("first_scene", first_scene);
   w->Set("deflate_level", deflate_level);
 }
 
@@ -145,7 +145,8 @@ SceneRecord ProcessScene(const GenContext& context, int64_t scene_index, StageTi
   scene.seed = config.dataset.seed;
   scene.scene_index = scene_index;
   scene.config_yaml = context.config_yaml;
-  scene.manifest_path = context.manifest_abspath;
+  scene.manifest_path = fs::path(context.manifest_path).filename().string();
+  scene.manifest_sha256 = context.manifest_sha256;
 
   double t0 = NowS();
   SettledScene settled =
@@ -195,16 +196,13 @@ int RunGen(const GenCommand& command) {
   const std::string objects_path =
       command.objects_path.empty() ? DefaultSamplePath("objects.yaml") : command.objects_path;
 
-  // The output folder: refuse to mix a new dataset into an old one by accident.
+  // The output folder must be a folder; whether it may already hold scenes is decided under
+  // its lock (RunScenes).
   fs::path out(command.out_dir);
   std::error_code ec;
   if (fs::exists(out, ec)) {
     if (!fs::is_directory(out, ec)) {
       throw InputError("--out " + command.out_dir + " exists and is not a folder");
-    }
-    if (!fs::is_empty(out, ec) && !command.overwrite) {
-      throw InputError("--out " + command.out_dir +
-                       " exists and is not empty (give --overwrite to replace its scenes)");
     }
   }
 
@@ -219,7 +217,9 @@ int RunGen(const GenCommand& command) {
   context.config_yaml = context.config.ResolvedYaml();
   const int jobs = ResolveJobs(context.config.dataset.jobs);
   Manifest manifest = LoadManifest(objects_path);
-  context.manifest_abspath = fs::absolute(objects_path).lexically_normal().string();
+  context.manifest_path = objects_path;
+  context.manifest_sha256 = Sha256OfFile(objects_path);
+  const SceneRange range = SceneRangeOf(command, context.config.dataset);
   std::vector<std::string> warnings;
   context.assets = LoadAssets(manifest, jobs, &warnings);
   if (context.assets.assets.empty()) {
@@ -232,14 +232,14 @@ int RunGen(const GenCommand& command) {
   times.collision_s = NowS() - t0;
   for (const auto& w : warnings) std::fprintf(stderr, "bingrasp-gen: warning: %s\n", w.c_str());
   if (command.labels && context.config.camera.views > 0) {
-    const std::string gripper_path =
+    context.gripper_path =
         command.gripper_path.empty() ? DefaultSamplePath("gripper.yaml") : command.gripper_path;
     GenContext::Labels labels;
     if (context.config.annotate) {
       labels.options = AnnotateOptions::FromConfig(*context.config.annotate);
     }
     labels.options.Check();
-    labels.gripper = LoadGripper(gripper_path);
+    labels.gripper = LoadGripper(context.gripper_path);
     context.labels = std::move(labels);
   } else if (context.config.annotate) {
     context.config.annotate->Fail("annotate", "labels are off (no views), remove this section");
@@ -257,138 +257,43 @@ int RunGen(const GenCommand& command) {
   context.raycast_meshes = BuildRaycastAssets(*context.device, context.assets);
   times.geometry_s = NowS() - t0;
 
-  fs::create_directories(out / "scenes", ec);
-  if (ec) throw WorkError("cannot create " + (out / "scenes").string() + ": " + ec.message());
-  if (command.overwrite) {
-    // Old scene files of another run must not pass as part of this dataset.
-    fs::remove(out / "dataset.json", ec);
-    for (const auto& entry : fs::directory_iterator(out / "scenes", ec)) {
-      if (entry.path().extension() == ".h5") fs::remove(entry.path(), ec);
-    }
+  if (command.dry_run) return DryRun(command, context, range, run_start_s);
+  return RunScenes(command, context, range, &times, run_start_s);
+}
+
+SceneRange SceneRangeOf(const GenCommand& command, const GenOptions& dataset) {
+  SceneRange range;
+  if (!command.scenes_spec.empty()) {
+    range = ParseSceneRange(command.scenes_spec);
+  } else {
+    range.begin = dataset.first_scene;
+    range.end = dataset.first_scene + (command.scenes ? *command.scenes : dataset.scenes);
   }
+  if (!command.shard_spec.empty()) ParseShard(command.shard_spec, &range);
+  return range;
+}
 
-  const GenOptions& dataset = context.config.dataset;
-  const int64_t num_scenes = dataset.scenes;
-  SceneWriteOptions write_options;
-  write_options.deflate_level = dataset.deflate_level;
-  write_options.compression_threads = 1;  // parallelism comes from one scene per worker
-
-  const int threads = static_cast<int>(std::max<int64_t>(1, std::min<int64_t>(jobs, num_scenes)));
-  // Fewer scenes than cores: the spare cores render and label inside each scene.
-  context.threads_per_scene = std::max(1, jobs / threads);
-
-  std::atomic<int64_t> next{0};
-  std::atomic<int64_t> done{0};
-  std::mutex mutex;  // guards the summary and the times below
-  int64_t settled_scenes = 0, total_objects = 0, removed_objects = 0, spawned_objects = 0;
-  int64_t total_views = 0;
-  const double loop_start_s = NowS();
-  double max_penetration_m = 0.0, sim_time_s = 0.0;
-  std::exception_ptr error;
-  ProgressLine progress("scenes", num_scenes);
-  auto worker = [&]() {
-    try {
-      for (int64_t k = next++; k < num_scenes; k = next++) {
-        const int64_t scene_index = dataset.first_scene + k;
-        StageTimes local;
-        SceneRecord scene = ProcessScene(context, scene_index, &local);
-        double w0 = NowS();
-        const fs::path scene_path = out / SceneFileName(scene_index);
-        WriteScene(scene_path.string(), scene, write_options);
-        local.write_s = NowS() - w0;
-        if (command.preview) {
-          w0 = NowS();
-          WriteScenePreviews(scene, (scene_path.parent_path() / scene_path.stem()).string(),
-                             context.labels ? &context.labels->gripper : nullptr);
-          local.preview_s = NowS() - w0;
-        }
-        std::lock_guard<std::mutex> lock(mutex);
-        times.Add(local);
-        total_views += static_cast<int64_t>(scene.views.size());
-        settled_scenes += scene.physics.settled ? 1 : 0;
-        total_objects += static_cast<int64_t>(scene.objects.size());
-        removed_objects += scene.physics.removed_objects;
-        spawned_objects += scene.physics.spawned_objects;
-        max_penetration_m = std::max(max_penetration_m, scene.physics.max_penetration_m);
-        sim_time_s += scene.physics.simulated_time_s;
-        int64_t finished = ++done;
-        const double elapsed_s = NowS() - loop_start_s;
-        char extra[96];
-        std::snprintf(extra, sizeof(extra), "%lld settled, %.1f views/s",
-                      static_cast<long long>(settled_scenes),
-                      elapsed_s > 0 ? total_views / elapsed_s : 0.0);
-        progress.Update(finished, extra);
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (!error) error = std::current_exception();
-      next = num_scenes;
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
-  progress.Finish();
-  if (error) std::rethrow_exception(error);
-
-  DatasetManifest dm;
-  dm.generator_version = BingraspVersion();
-  dm.git_sha = BingraspGitSha();
-  dm.seed = dataset.seed;
-  dm.config_yaml = context.config_yaml;
-  dm.objects_manifest = context.manifest_abspath;
-  dm.num_scenes = num_scenes;
-  dm.num_views = total_views;
-  if (context.labels) {
-    ConfigWriter gripper_writer;
-    context.labels->gripper.Write(&gripper_writer);
-    dm.gripper_yaml = gripper_writer.Text();
-  }
-  for (int64_t k = 0; k < num_scenes; ++k)
-    dm.scene_files.push_back(SceneFileName(dataset.first_scene + k));
-  std::sort(dm.scene_files.begin(), dm.scene_files.end());
-  nlohmann::json extra;
-  extra["counts"] = {{"settled_scenes", settled_scenes},
-                     {"objects", total_objects},
-                     {"spawned_objects", spawned_objects},
-                     {"removed_objects", removed_objects},
-                     {"max_penetration_m", max_penetration_m}};
-  dm.json_extra = extra.dump();
-  WriteDatasetManifest(out.string(), dm);
-
-  const double wall_s = NowS() - run_start_s;
-  if (!command.quiet) {
-    std::fprintf(stderr,
-                 "bingrasp-gen: %lld scenes, %lld views in %s (%lld settled), %lld objects "
-                 "resting, %lld removed, max penetration %.2f mm, %.1f s\n",
-                 static_cast<long long>(num_scenes), static_cast<long long>(total_views),
-                 out.string().c_str(), static_cast<long long>(settled_scenes),
-                 static_cast<long long>(total_objects), static_cast<long long>(removed_objects),
-                 max_penetration_m * 1e3, wall_s);
-  }
-  if (command.profile) {
-    std::fprintf(stderr,
-                 "profile (wall s; per-scene stages summed over %d workers):\n"
-                 "  load       %8.3f  (config, manifest, %zu meshes)\n"
-                 "  collision  %8.3f  (%d decomposed, %d from cache in %s)\n"
-                 "  physics    %8.3f  (%.1f simulated s, %.1f ms per scene)\n"
-                 "  geometry   %8.3f  (raycast meshes once, then one scene BVH per scene)\n"
-                 "  render     %8.3f  (%.1f ms per view)\n"
-                 "  noise      %8.3f\n"
-                 "  labels     %8.3f  (%.1f ms per view)\n"
-                 "  write      %8.3f  (HDF5, compression on the workers)\n"
-                 "  preview    %8.3f\n"
-                 "  total      %8.3f\n",
-                 threads, times.load_s, context.assets.assets.size(), times.collision_s,
-                 context.collision.num_decomposed, context.collision.num_from_cache,
-                 context.collision.cache_dir.c_str(), times.physics_s, sim_time_s,
-                 num_scenes > 0 ? 1e3 * times.physics_s / num_scenes : 0.0, times.geometry_s,
-                 times.render_s, total_views > 0 ? 1e3 * times.render_s / total_views : 0.0,
-                 times.noise_s, times.labels_s,
-                 total_views > 0 ? 1e3 * times.labels_s / total_views : 0.0, times.write_s,
-                 times.preview_s, wall_s);
-  }
-  return kExitOk;
+void PrintProfile(const GenContext& context, const StageTimes& times, int threads, int64_t scenes,
+                  int64_t views, double simulated_s, double wall_s) {
+  std::fprintf(stderr,
+               "profile (wall s; per-scene stages summed over %d workers):\n"
+               "  load       %8.3f  (config, manifest, %zu meshes)\n"
+               "  collision  %8.3f  (%d decomposed, %d from cache in %s)\n"
+               "  physics    %8.3f  (%.1f simulated s, %.1f ms per scene)\n"
+               "  geometry   %8.3f  (raycast meshes once, then one scene BVH per scene)\n"
+               "  render     %8.3f  (%.1f ms per view)\n"
+               "  noise      %8.3f\n"
+               "  labels     %8.3f  (%.1f ms per view)\n"
+               "  write      %8.3f  (HDF5, compression on the workers)\n"
+               "  preview    %8.3f\n"
+               "  total      %8.3f\n",
+               threads, times.load_s, context.assets.assets.size(), times.collision_s,
+               context.collision.num_decomposed, context.collision.num_from_cache,
+               context.collision.cache_dir.c_str(), times.physics_s, simulated_s,
+               scenes > 0 ? 1e3 * times.physics_s / scenes : 0.0, times.geometry_s, times.render_s,
+               views > 0 ? 1e3 * times.render_s / views : 0.0, times.noise_s, times.labels_s,
+               views > 0 ? 1e3 * times.labels_s / views : 0.0, times.write_s, times.preview_s,
+               wall_s);
 }
 
 }  // namespace bingrasp

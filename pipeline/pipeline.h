@@ -13,6 +13,7 @@
 #include "annotate/gripper.h"
 #include "formats/assets.h"
 #include "formats/config.h"
+#include "formats/dataset_merge.h"
 #include "formats/scene.h"
 #include "gen/physics.h"
 #include "gen/render.h"
@@ -22,14 +23,16 @@ namespace bingrasp {
 
 // Config section `dataset:`.
 struct GenOptions {
-  int64_t scenes = 10;       // scenes to make
+  // Run-level keys (scenes, first_scene, jobs) choose which scenes a run makes and how; they
+  // are not part of any output, so scene i of seed S is byte-identical from any run.
+  int64_t scenes = 10;       // scenes to make (run-level; --scenes overrides)
   uint64_t seed = 20240513;  // dataset seed; scene i of seed S is the same in any run
-  int64_t first_scene = 0;   // index of the first scene (to make shards of one dataset)
-  int jobs = 0;              // worker threads, 0 = all cores (not part of the output)
+  int64_t first_scene = 0;   // index of the first scene (run-level; --scenes A:B overrides)
+  int jobs = 0;              // worker threads, 0 = all cores (run-level)
   int deflate_level = 4;     // HDF5 deflate level of images, 0..9
 
   static GenOptions FromConfig(const ConfigMap& config);
-  void Write(ConfigWriter* writer) const;
+  void Write(ConfigWriter* writer) const;  // the scene-level keys only (seed, deflate_level)
   void Check() const;
 };
 
@@ -57,13 +60,20 @@ struct GenCommand {
   std::string objects_path;       // "" = samples/objects.yaml
   std::string gripper_path;       // "" = samples/gripper.yaml
   std::string out_dir;            // dataset folder to create
-  std::optional<int64_t> scenes;  // overrides dataset.scenes
+  std::optional<int64_t> scenes;  // overrides dataset.scenes (a count from first_scene)
+  std::string scenes_spec;        // --scenes "N" (count) or "A:B" (half-open index range)
+  std::string shard_spec;         // --shard "I/N": the scenes i of the range with i mod N == I
+  bool range_given = false;       // --scenes A:B or --shard: may join a folder of this dataset
+  bool resume = false;            // skip finished scenes of a non-empty --out of this dataset
+  bool merge = true;              // rebuild dataset.json at the end (--no-merge: cluster tasks)
+  bool dry_run = false;           // validate, print the plan and a one-scene estimate; no output
+  std::string log_file;           // one line per finished scene appended here too
   std::optional<uint64_t> seed;   // overrides dataset.seed
   std::optional<int> jobs;        // overrides dataset.jobs
   bool overwrite = false;         // allow a non-empty out_dir (its old scene files are replaced)
   bool preview = false;           // preview PNGs beside each scene file
   bool profile = false;           // per-stage times on stderr at the end
-  bool quiet = false;             // no summary line
+  bool quiet = false;             // no progress lines and no summary (errors still show)
   bool labels = true;             // false: views without labels (tests of physics alone)
 };
 
@@ -84,8 +94,10 @@ struct StageTimes {
 // Shared, read-only state of a run: what every scene is made from.
 struct GenContext {
   GenConfig config;
-  std::string config_yaml;       // config.ResolvedYaml()
-  std::string manifest_abspath;  // written to each scene's `manifest` attribute
+  std::string config_yaml;      // config.ResolvedYaml()
+  std::string manifest_path;    // as given (dataset.json records it relative to the folder)
+  std::string manifest_sha256;  // written into every scene with the manifest's file name
+  std::string gripper_path;     // as given (labels on)
   AssetLibrary assets;
   CollisionLibrary collision;
   std::unique_ptr<RaycastDevice> device;
@@ -107,6 +119,20 @@ SceneRecord ProcessScene(const GenContext& context, int64_t scene_index,
 // the label previews when `gripper` is given.
 void WriteScenePreviews(const SceneRecord& scene, const std::string& prefix,
                         const GripperModel* gripper);
+
+// The scene indices a command asks for (--scenes, --shard, dataset.scenes/first_scene).
+SceneRange SceneRangeOf(const GenCommand& command, const GenOptions& dataset);
+
+// The scene-writing phase (gen_run.cpp): prepares --out (locks, dataset.json), makes the
+// scenes of `range` that are not done yet, logs, rebuilds dataset.json.
+int RunScenes(const GenCommand& command, GenContext& context, const SceneRange& range,
+              StageTimes* times, double run_start_s);
+// --dry-run: prints the resolved config, the plan and a one-scene estimate; writes nothing.
+int DryRun(const GenCommand& command, GenContext& context, const SceneRange& range,
+           double run_start_s);
+// The --profile table on stderr.
+void PrintProfile(const GenContext& context, const StageTimes& times, int threads, int64_t scenes,
+                  int64_t views, double simulated_s, double wall_s);
 
 // Runs bingrasp-gen. Returns an exit code; throws InputError/WorkError (RunTool maps them).
 int RunGen(const GenCommand& command);
