@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
     bool held_out = false;
     CLI::App* split = app.add_subcommand(
         "split",
-        "write a deterministic train/val/test split by scene into DIR/dataset.json (\"split\")");
+        "write a deterministic train/val/test split by scene into DIR/dataset.json (\"splits\")");
     split->add_option("dir", dir, "dataset folder (with dataset.json)")->required();
     split->add_option("--val", split_options.val, "fraction of scenes (or objects) for val")
         ->capture_default_str();

@@ -418,8 +418,8 @@ std::vector<int64_t> SplitDataset(const std::string& dir, const SplitOptions& o)
   std::map<int64_t, int> split_of;
   ojson extra = ParseExtra(m);
   ojson split = {{"seed", o.seed},
-                 {"val", o.val},
-                 {"test", o.test},
+                 {"val_fraction", o.val},
+                 {"test_fraction", o.test},
                  {"mode", o.held_out_objects ? "held_out_objects" : "by_scene"}};
   if (!o.held_out_objects) {
     // A seeded Fisher-Yates shuffle of the scene indices; the first ones are test, then val.
@@ -476,8 +476,9 @@ std::vector<int64_t> SplitDataset(const std::string& dir, const SplitOptions& o)
     ++counts[s];
     lists[s == 0 ? "train" : s == 1 ? "val" : "test"].push_back(index);
   }
-  for (const char* k : {"train", "val", "test"}) split[k] = lists[k];
-  extra["split"] = split;
+  // "splits" is what readers use (name -> scene indices); "split_options" how it was made.
+  extra["splits"] = lists;
+  extra["split_options"] = split;
   m.json_extra = extra.dump();
   WriteDatasetManifest(dir, m);
   return counts;

@@ -67,7 +67,8 @@ struct SplitOptions {
   bool held_out_objects = false;  // split the objects; a scene goes to the most held-out
                                   // split of its objects (train never sees val/test objects)
 };
-// Writes a deterministic train/val/test split by scene into DIR/dataset.json ("split").
+// Writes a deterministic train/val/test split by scene into DIR/dataset.json: "splits"
+// {train, val, test: scene indices} and "split_options" (seed, fractions, mode, objects).
 // Returns the counts {train, val, test}.
 std::vector<int64_t> SplitDataset(const std::string& dataset_dir, const SplitOptions& options);
 

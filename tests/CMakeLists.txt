@@ -14,3 +14,12 @@ set_tests_properties(python_tests PROPERTIES TIMEOUT 600)
 add_test(NAME batch_runs
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/batch_test.sh $<TARGET_FILE_DIR:bingrasp-gen>
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+# kill -9 at random moments, then --resume (tests/kill_resume_test.sh).
+add_test(NAME kill_resume
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume_test.sh $<TARGET_FILE_DIR:bingrasp-gen>
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+# A one-node Slurm cluster: job array, scancel, resubmit, merge (tests/slurm_test.sh).
+add_test(NAME slurm_array
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE_DIR:bingrasp-gen>
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(slurm_array PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -114,15 +114,16 @@ expect_exit 2 "merge refuses a scene whose index disagrees with its name" "$bin/
 # bingrasp-dataset split: deterministic, by scene or by held-out objects.
 cp -r "$ref" "$tmp/split"
 expect_exit 0 "split by scene" "$bin/bingrasp-dataset" split "$tmp/split" --val 0.2 --test 0.2 --seed 3
-s1=$(json "$tmp/split" "d['split']")
+s1=$(json "$tmp/split" "d['splits']")
 "$bin/bingrasp-dataset" split "$tmp/split" --val 0.2 --test 0.2 --seed 3 >/dev/null
-[ "$s1" = "$(json "$tmp/split" "d['split']")" ] && pass "split is deterministic" || fail "split differs between runs"
-[ "$(json "$tmp/split" "len(d['split']['train']), len(d['split']['val']), len(d['split']['test'])")" = "4 1 1" ] && pass "split sizes 4/1/1 of 6" || fail "split sizes" "$s1"
+[ "$s1" = "$(json "$tmp/split" "d['splits']")" ] && pass "split is deterministic" || fail "split differs between runs"
+[ "$(json "$tmp/split" "len(d['splits']['train']), len(d['splits']['val']), len(d['splits']['test'])")" = "4 1 1" ] && pass "split sizes 4/1/1 of 6" || fail "split sizes" "$s1"
 expect_exit 0 "split with held-out objects" "$bin/bingrasp-dataset" split "$tmp/split" --val 0 --test 0.3 --seed 1 --held-out-objects
 check=$(/usr/bin/python3 - "$tmp/split" <<'PY' 2>&1 || true
 import json, sys, h5py
-d = json.load(open(sys.argv[1] + "/dataset.json")); s = d["split"]
-test_objects = set(s["objects"]["test"])
+d = json.load(open(sys.argv[1] + "/dataset.json")); s = d["splits"]
+test_objects = set(d["split_options"]["objects"]["test"])
+assert s["train"] and s["test"], s
 for i in s["train"]:
     with h5py.File("%s/scenes/scene_%06d.h5" % (sys.argv[1], i)) as f:
         names = {n.decode() if isinstance(n, bytes) else n for n in f["objects/name"][()]}
@@ -132,7 +133,7 @@ PY
 )
 grep -q "^disjoint" <<<"$check" && pass "train scenes never hold a held-out object ($check)" || fail "held-out objects leak into train" "$check"
 "$bin/bingrasp-dataset" merge "$tmp/split" >/dev/null
-json "$tmp/split" "d['split']['mode']" | grep -q held_out_objects && pass "merge keeps the split" || fail "merge dropped the split"
+json "$tmp/split" "d['split_options']['mode']" | grep -q held_out_objects && pass "merge keeps the split" || fail "merge dropped the split"
 
 # Logs: one plain line per scene when stderr is not a terminal; --quiet; --log-file.
 expect_exit 0 "a run with stderr to a file" gen --out "$tmp/log" --scenes 2 --log-file "$tmp/log.txt"
