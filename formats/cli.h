@@ -47,6 +47,9 @@ std::string DefaultSamplePath(const std::string& file_name);
 // Number of worker threads for --jobs (0 = all cores): formats/parallel.h ResolveThreads.
 inline int ResolveJobs(int jobs) { return ResolveThreads(jobs); }
 
+// "42s", "3m07s", "2h05m" ("?" for negative or absurd values).
+std::string FormatDuration(double seconds);
+
 // A progress line on stderr, redrawn in place, shown only when stderr is a terminal.
 class ProgressLine {
  public:

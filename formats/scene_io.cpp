@@ -395,6 +395,8 @@ void WriteContents(hid_t file, const SceneRecord& scene, const std::vector<Image
                         scene.scene_index);
   w.AttrString(root.get(), "config", scene.config_yaml);
   w.AttrString(root.get(), "manifest", scene.manifest_path);
+  if (!scene.manifest_sha256.empty())
+    w.AttrString(root.get(), "manifest_sha256", scene.manifest_sha256);
 
   {
     Hid g = w.Group("/objects");
@@ -798,6 +800,8 @@ SceneRecord ReadSceneLocked(const std::string& path, const SceneReadOptions& opt
   s.scene_index = r.AttrNumber<int64_t>(root.get(), "/", "scene_index", H5T_NATIVE_INT64);
   s.config_yaml = r.AttrString(root.get(), "/", "config");
   s.manifest_path = r.AttrString(root.get(), "/", "manifest");
+  if (H5Aexists(root.get(), "manifest_sha256") > 0)
+    s.manifest_sha256 = r.AttrString(root.get(), "/", "manifest_sha256");
 
   {
     Hid mass_d = r.Dataset("/objects/mass_kg");
@@ -884,13 +888,15 @@ SceneRecord ReadSceneLocked(const std::string& path, const SceneReadOptions& opt
           v.labels_attrs[key] = r.AttrString(lg.get(), g + "/labels", key);
       }
     }
-    if (options.images) {
+    if (options.images && !options.labels_only) {
       if (r.Exists(g + "/rgb")) v.rgb = r.Image<uint8_t>(g + "/rgb", 3);
       if (r.Exists(g + "/depth")) v.depth = r.Image<float>(g + "/depth", 1);
       if (r.Exists(g + "/depth_gt")) v.depth_gt = r.Image<float>(g + "/depth_gt", 1);
       if (r.Exists(g + "/instance")) v.instance = r.Image<uint16_t>(g + "/instance", 1);
       if (r.Exists(g + "/normals")) v.normals = r.Image<float>(g + "/normals", 3);
       if (r.Exists(g + "/material")) v.material = r.Image<uint8_t>(g + "/material", 1);
+    }
+    if (options.images) {
       ReadViewLabels(r, g, &v);
     }
     s.views.push_back(std::move(v));

@@ -131,7 +131,8 @@ void PhysicsOptions::Declare(OptionTable* t) {
   // so that the same seed gives the same bytes on every machine.
   t->Add("cache_dir", &cache_dir,
          "collision cache; \"\" = $BINGRASP_CACHE_DIR, $XDG_CACHE_HOME/bingrasp or "
-         "~/.cache/bingrasp");
+         "~/.cache/bingrasp")
+      .RunLevel();  // where the cache lives is run-level: never in outputs
 }
 
 PhysicsOptions PhysicsOptions::FromConfig(const ConfigMap& c) {

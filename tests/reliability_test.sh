@@ -55,8 +55,8 @@ test_full_disk() {
     --jobs 1 2>&1) || rc=$?
   if [ "$rc" -eq 1 ]; then pass "gen on a full disk exits 1 (no SIGSEGV at exit)"; else fail "gen on a full disk: exit $rc, expected 1" "$out"; fi
   expect_in "File too large" "gen says why the write failed"
-  if tail -n 1 <<<"$out" | grep -qF "dataset.json not written: 0 of 2 scene file(s) complete"; then
-    pass "gen's last line says dataset.json was not written"
+  if tail -n 1 <<<"$out" | grep -qF "dataset.json not rebuilt: 0 of 2 scene file(s) complete"; then
+    pass "gen's last line says dataset.json was not rebuilt"
   else
     fail "gen's last line says dataset.json was not written" "$out"
   fi
