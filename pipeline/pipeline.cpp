@@ -18,8 +18,8 @@
 #include "formats/error.h"
 #include "formats/image_io.h"
 #include "formats/manifest.h"
-#include "formats/options.h"
 #include "formats/mesh.h"
+#include "formats/options.h"
 #include "formats/scene_io.h"
 
 namespace bingrasp {

@@ -200,8 +200,7 @@ void IcpOptions::Declare(OptionTable* t) {
       .Range(0.0, 100.0);
   t->Add("max_points", &max_points, "a level with more points is re-voxelised coarser")
       .Range(100, 1e8);
-  t->Add("max_iteration_points", &max_iteration_points,
-         "points per Gauss-Newton iteration at most")
+  t->Add("max_iteration_points", &max_iteration_points, "points per Gauss-Newton iteration at most")
       .Range(10, 1e8);
   t->Add("max_correction_m", &max_correction_m,
          "larger translation corrections are rejected (the given pose is kept)")
@@ -339,9 +338,6 @@ double RotationDeg(const Eigen::Matrix4d& m) {
   const double c = std::clamp((m.topLeftCorner<3, 3>().trace() - 1) / 2, -1.0, 1.0);
   return std::acos(c) * 180 / kPi;
 }
-
-
-
 
 IcpResult RefinePose(const IcpCloud& labelled, const IcpCloud& target,
                      const Eigen::Matrix4d& initial, const IcpOptions& options) {

@@ -24,8 +24,8 @@
 #include "formats/config.h"
 #include "formats/error.h"
 #include "formats/image_io.h"
-#include "formats/options.h"
 #include "formats/labels.h"
+#include "formats/options.h"
 #include "formats/scene_io.h"
 #include "reproject/capture.h"
 #include "reproject/hand_label.h"
@@ -392,7 +392,8 @@ void ReprojectOptions::Declare(OptionTable* t) {
       [this] { return depth_scale == 0 || (depth_scale >= 1 && depth_scale <= 1e6); },
       "expected 0 (the capture's) or a scale in [1, 1e6] units per metre");
   t->AddEnum("refine", &refine,
-             {{"none", RefineMode::kNone}, {"pairwise", RefineMode::kPairwise},
+             {{"none", RefineMode::kNone},
+              {"pairwise", RefineMode::kPairwise},
               {"global", RefineMode::kGlobal}},
              "pose refinement: none, pairwise ICP to the labelled frame, or a global pose graph");
   t->Add("jobs", &jobs, "worker threads, 0 = all cores").Range(0, 4096).RunLevel();

@@ -91,13 +91,13 @@ int RunReprojectTool(int argc, char** argv) {
   app.add_option("--icp-max-correction-deg", icp_max_deg,
                  "ICP corrections beyond this rotation are rejected, degrees; default 2 "
                  "(= --set icp.max_correction_deg=A)");
-  app.add_option(
-      "--config", config_file,
-      "YAML config: depth_scale, labelled_frame, refine, propagation: (tau_a_per_m, "
-      "tau_b, tau_c_m, tau_min_m, missing_depth, search_2x2, max_normal_angle_deg, "
-      "normal_step_px) and icp: (voxel_sizes_m, max_iterations, correspondence_factor, "
-      "normal_radius_m, outlier_neighbours, outlier_std_ratio, max_points, max_correction_m, max_correction_deg, min_points, max_depth_m); a written "
-      "config.yaml is accepted back; command-line options win");
+  app.add_option("--config", config_file,
+                 "YAML config: depth_scale, labelled_frame, refine, propagation: (tau_a_per_m, "
+                 "tau_b, tau_c_m, tau_min_m, missing_depth, search_2x2, max_normal_angle_deg, "
+                 "normal_step_px) and icp: (voxel_sizes_m, max_iterations, correspondence_factor, "
+                 "normal_radius_m, outlier_neighbours, outlier_std_ratio, max_points, "
+                 "max_correction_m, max_correction_deg, min_points, max_depth_m); a written "
+                 "config.yaml is accepted back; command-line options win");
   app.add_flag("--overwrite", o.overwrite, "replace an existing non-empty --out folder");
   app.add_option("--jobs", jobs, "worker threads (0 = all cores, default)");
   app.add_flag("--quiet", quiet, "no table on stdout");
