@@ -17,6 +17,7 @@
 #include <fstream>
 
 #include "formats/cli.h"
+#include "formats/config.h"
 #include "formats/manifest.h"
 #include "formats/primitives.h"
 #include "gen/physics.h"
@@ -124,8 +125,11 @@ int Main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   PhysicsOptions physics;
-  if (!config_path.empty())
-    physics = GenConfig::FromConfig(ConfigMap::LoadFile(config_path)).physics;
+  if (!config_path.empty()) {
+    // Only the physics section: the rest of a gen config belongs to the pipeline layer.
+    const ConfigMap root = ConfigMap::LoadFile(config_path);
+    if (root.Has("physics")) physics = PhysicsOptions::FromConfig(root.GetMap("physics"));
+  }
   // A fresh cache (decompositions are timed) unless --cache-dir keeps one across runs.
   const bool own_cache = cache_dir.empty();
   if (!own_cache) physics.cache_dir = cache_dir;
