@@ -901,7 +901,7 @@ SceneRecord ReadSceneLocked(const std::string& path, const SceneReadOptions& opt
     }
     s.views.push_back(std::move(v));
   }
-  ValidateSceneRecord(s, path, options.images);
+  ValidateSceneRecord(s, path, options.images && !options.labels_only);
   return s;
 }
 

@@ -253,7 +253,9 @@ int RunGen(const GenCommand& command) {
     labels.gripper = LoadGripper(context.gripper_path);
     context.labels = std::move(labels);
   } else if (context.config.annotate) {
-    context.config.annotate->Fail("annotate", "labels are off (no views), remove this section");
+    // No labels are made (no views, or physics alone), but the section is still checked, so a
+    // typo is an error whichever config it sits in (samples/gen.yaml carries one).
+    AnnotateOptions::FromConfig(*context.config.annotate).Check();
   }
   if (context.labels) {
     // The resolved config: everything above plus the `annotate:` section.

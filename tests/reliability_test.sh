@@ -60,7 +60,13 @@ test_full_disk() {
   else
     fail "gen's last line says dataset.json was not written" "$out"
   fi
-  if [ ! -e "$tmp/full/dataset.json" ]; then pass "no dataset.json for an incomplete run"; else fail "dataset.json written for an incomplete run"; fi
+  # dataset.json exists from the start of a run (batch issue: it lists the planned scenes) and
+  # must say the dataset is incomplete.
+  if [ ! -e "$tmp/full/dataset.json" ] || grep -q '"complete": *false' "$tmp/full/dataset.json"; then
+    pass "dataset.json does not pass an incomplete run as complete"
+  else
+    fail "dataset.json passes an incomplete run as complete" "$(cat "$tmp/full/dataset.json")"
+  fi
   expect_no_temporaries "$tmp/full" "gen on a full disk leaves no temporary file"
 
   cp -r "$ds" "$tmp/ds_full"
