@@ -53,10 +53,7 @@ struct BinRecord {
 struct PhysicsRecord {
   bool settled = false;
   double simulated_time_s = 0.0;
-  // Measured on the render meshes: deepest vertex inside another object, the floor or a
-  // wall, and the largest distance of a resting object from everything else (floating).
   double max_penetration_m = 0.0;
-  double max_gap_m = 0.0;
   int removed_objects = 0;  // ended outside the bin or on a wall top
   int spawned_objects = 0;
 };

@@ -10,7 +10,6 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <limits>
 #include <mutex>
 #include <thread>
 
@@ -428,7 +427,6 @@ void WriteContents(hid_t file, const SceneRecord& scene, const std::vector<Image
                          p.simulated_time_s);
     w.AttrScalar<double>(g.get(), "max_penetration_m", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
                          p.max_penetration_m);
-    w.AttrScalar<double>(g.get(), "max_gap_m", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, p.max_gap_m);
     w.AttrScalar<int32_t>(g.get(), "removed_objects", H5T_STD_I32LE, H5T_NATIVE_INT32,
                           p.removed_objects);
     w.AttrScalar<int32_t>(g.get(), "spawned_objects", H5T_STD_I32LE, H5T_NATIVE_INT32,
@@ -847,11 +845,6 @@ SceneRecord ReadSceneLocked(const std::string& path, const SceneReadOptions& opt
         r.AttrNumber<double>(g.get(), "/objects", "simulated_time_s", H5T_NATIVE_DOUBLE);
     s.physics.max_penetration_m =
         r.AttrNumber<double>(g.get(), "/objects", "max_penetration_m", H5T_NATIVE_DOUBLE);
-    // Files written before render-mesh gaps were measured lack max_gap_m: NaN = unknown.
-    s.physics.max_gap_m =
-        H5Aexists(g.get(), "max_gap_m") > 0
-            ? r.AttrNumber<double>(g.get(), "/objects", "max_gap_m", H5T_NATIVE_DOUBLE)
-            : std::numeric_limits<double>::quiet_NaN();
     s.physics.removed_objects =
         r.AttrNumber<int32_t>(g.get(), "/objects", "removed_objects", H5T_NATIVE_INT32);
     s.physics.spawned_objects =

@@ -97,99 +97,14 @@ Points ReduceHull(const Points& points, int max_vertices) {
   return out;
 }
 
-// Outward face planes (unit normal n, offset d: n.x <= d inside) of the hull of `part`, and
-// the hull's triangles (fans of its faces) for sampling its surface.
-struct HullFaces {
-  std::vector<Eigen::Vector4d> planes;
-  std::vector<std::array<Eigen::Vector3d, 4>> triangles;  // a, b, c, outward unit normal
-};
-
-HullFaces FacesOf(const Points& part) {
-  HullFaces out;
+// A hull part for simulation: <= max_vertices, shrunk by the margin Bullet adds back.
+Points MakePart(const Points& points, const PhysicsOptions& options) {
   btConvexHullComputer hull;
-  if (!ComputeHull(part, 0.0, &hull)) return out;
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  for (int i = 0; i < hull.vertices.size(); ++i) {
-    centre += Eigen::Vector3d(hull.vertices[i].x(), hull.vertices[i].y(), hull.vertices[i].z());
-  }
-  centre /= std::max(1, hull.vertices.size());
-  auto at = [&](int i) {
-    return Eigen::Vector3d(hull.vertices[i].x(), hull.vertices[i].y(), hull.vertices[i].z());
-  };
-  for (int f = 0; f < hull.faces.size(); ++f) {
-    const btConvexHullComputer::Edge* first = &hull.edges[hull.faces[f]];
-    const Eigen::Vector3d a = at(first->getSourceVertex());
-    Eigen::Vector3d normal = Eigen::Vector3d::Zero();
-    const size_t face_start = out.triangles.size();
-    const btConvexHullComputer::Edge* e = first->getNextEdgeOfFace();
-    while (e->getTargetVertex() != first->getSourceVertex()) {
-      const Eigen::Vector3d b = at(e->getSourceVertex()), c = at(e->getTargetVertex());
-      normal += (b - a).cross(c - a);
-      out.triangles.push_back({a, b, c, Eigen::Vector3d::Zero()});
-      e = e->getNextEdgeOfFace();
-    }
-    if (normal.norm() <= 0) {
-      out.triangles.resize(face_start);
-      continue;
-    }
-    normal.normalize();
-    if (normal.dot(a - centre) < 0) normal = -normal;
-    for (size_t t = face_start; t < out.triangles.size(); ++t) out.triangles[t][3] = normal;
-    out.planes.emplace_back(normal.x(), normal.y(), normal.z(), normal.dot(a));
-  }
-  return out;
-}
-
-// Largest signed distance of p outside the convex part (<= 0 inside; exact on faces, a lower
-// bound near edges and corners).
-double OutsideDistance(const HullFaces& faces, const Eigen::Vector3d& p) {
-  double d = -1e30;
-  for (const auto& pl : faces.planes) d = std::max(d, pl.head<3>().dot(p) - pl[3]);
-  return d;
-}
-
-// The fewest vertices (from 32, doubling, at most max_vertices) of `points`' hull whose
-// hull lies within tolerance_m of the full one: curved scans need more than boxes.
-Points AdaptiveReduce(const Points& points, double tolerance_m, int max_vertices) {
-  if (static_cast<int>(points.size()) <= 32) return points;
-  for (int k = 32;; k *= 2) {
-    if (k >= max_vertices || k >= static_cast<int>(points.size())) {
-      return ReduceHull(points, std::min<int>(max_vertices, static_cast<int>(points.size())));
-    }
-    Points reduced = ReduceHull(points, k);
-    const HullFaces faces = FacesOf(reduced);
-    double deviation = 0.0;
-    for (const auto& p : points)
-      deviation = std::max(deviation, OutsideDistance(faces, p.cast<double>()));
-    if (deviation <= tolerance_m) return reduced;
-  }
-}
-
-// A hull part for simulation. Bullet inflates it by its margin m with rounded edges and
-// corners: shrinking the faces by all of m puts faces exactly on the mesh but cuts a cube's
-// corner by (sqrt 3 - 1) m. Shrinking by s = 2m / (1 + sqrt 3) makes the two errors equal,
-// 0.27 m each (faces proud, corners cut); edges come out within 0.04 m. A part too thin to
-// shrink that far gets the margin its shrink allows (*margin_m), at least kMinMargin.
-constexpr double kShrinkPerMargin = 0.7320508075688772;  // 2 / (1 + sqrt 3)
-constexpr double kMinMarginM = 0.0003;
-Points MakePart(const Points& points, const PhysicsOptions& options, double* margin_m) {
-  btConvexHullComputer hull;
-  *margin_m = options.collision_margin_m;
   if (!ComputeHull(points, 0.0, &hull)) return {};
+  Points reduced = ReduceHull(HullVertices(hull), options.hull_max_vertices);
   btConvexHullComputer shrunk;
-  const Points full = HullVertices(hull);
-  const double wanted = kShrinkPerMargin * options.collision_margin_m;
-  const double achieved =
-      shrunk.compute(full[0].data(), static_cast<int>(sizeof(Eigen::Vector3f)),
-                     static_cast<int>(full.size()), static_cast<btScalar>(wanted), 0.25f);
-  if (shrunk.vertices.size() < 4 || !(achieved > 1e-6)) {
-    *margin_m = std::min(options.collision_margin_m, kMinMarginM);
-    return AdaptiveReduce(full, options.hull_tolerance_m, options.hull_max_vertices);
-  }
-  *margin_m =
-      std::clamp(achieved / kShrinkPerMargin, std::min(options.collision_margin_m, kMinMarginM),
-                 options.collision_margin_m);
-  return AdaptiveReduce(HullVertices(shrunk), options.hull_tolerance_m, options.hull_max_vertices);
+  if (!ComputeHull(reduced, options.collision_margin_m, &shrunk)) return reduced;
+  return ReduceHull(HullVertices(shrunk), options.hull_max_vertices);
 }
 
 struct IndexedMesh {
@@ -259,9 +174,7 @@ IndexedMesh SimplifyForDecomposition(const TriangleMesh& mesh, int max_triangles
   return ClusterVertices(mesh, size_m / 8);
 }
 
-// Convex parts of `mesh` (margins in *margins_m): HACD on a simplified copy.
-std::vector<Points> Decompose(const TriangleMesh& mesh, const PhysicsOptions& options,
-                              std::vector<double>* margins_m) {
+std::vector<Points> Decompose(const TriangleMesh& mesh, const PhysicsOptions& options) {
   IndexedMesh simple = SimplifyForDecomposition(mesh, options.decomposition_max_triangles);
   std::vector<HACD::Vec3<HACD::Real>> points;
   points.reserve(simple.positions.size());
@@ -277,7 +190,7 @@ std::vector<Points> Decompose(const TriangleMesh& mesh, const PhysicsOptions& op
   hacd.SetCompacityWeight(0.1);
   hacd.SetVolumeWeight(0.0);
   hacd.SetNClusters(static_cast<size_t>(options.decomposition_max_parts));
-  hacd.SetNVerticesPerCH(static_cast<size_t>(std::min(options.hull_max_vertices, 64)));
+  hacd.SetNVerticesPerCH(static_cast<size_t>(options.hull_max_vertices));
   // Merging is driven by the cluster count alone: no concavity stop, so a decomposition has
   // exactly decomposition_max_parts parts unless the surface has fewer patches.
   hacd.SetConcavity(1e12);
@@ -285,23 +198,15 @@ std::vector<Points> Decompose(const TriangleMesh& mesh, const PhysicsOptions& op
   hacd.SetAddNeighboursDistPoints(false);
   hacd.SetAddFacesPoints(false);
   std::vector<Points> parts;
-  margins_m->clear();
   if (!hacd.Compute()) return parts;
-  std::vector<Points> members;
   for (size_t c = 0; c < hacd.GetNClusters(); ++c) {
     std::vector<HACD::Vec3<HACD::Real>> ch_points(hacd.GetNPointsCH(c));
     std::vector<HACD::Vec3<long>> ch_triangles(hacd.GetNTrianglesCH(c));
     if (ch_points.size() < 4 || !hacd.GetCH(c, ch_points.data(), ch_triangles.data())) continue;
     Points part;
     for (const auto& p : ch_points) part.emplace_back(p.X(), p.Y(), p.Z());
-    members.push_back(std::move(part));
-  }
-  for (const auto& m : members) {
-    double margin = 0.0;
-    Points made = MakePart(m, options, &margin);
-    if (made.size() < 4) continue;
-    parts.push_back(std::move(made));
-    margins_m->push_back(margin);
+    Points made = MakePart(part, options);
+    if (made.size() >= 4) parts.push_back(std::move(made));
   }
   return parts;
 }
@@ -311,10 +216,10 @@ std::vector<Points> Decompose(const TriangleMesh& mesh, const PhysicsOptions& op
 std::string CacheParams(const Asset& asset, const PhysicsOptions& o) {
   char text[256];
   std::snprintf(text, sizeof(text),
-                "hacd4 metres_per_unit=%.17g max_parts=%d max_vertices=%d max_triangles=%d "
-                "margin_m=%.17g tolerance_m=%.17g",
+                "hacd1 metres_per_unit=%.17g max_parts=%d max_vertices=%d max_triangles=%d "
+                "margin_m=%.17g",
                 asset.spec.metres_per_unit, o.decomposition_max_parts, o.hull_max_vertices,
-                o.decomposition_max_triangles, o.collision_margin_m, o.hull_tolerance_m);
+                o.decomposition_max_triangles, o.collision_margin_m);
   return text;
 }
 
@@ -324,11 +229,11 @@ std::string CachePath(const std::string& dir, const Asset& asset, const std::str
   return (fs::path(dir) / (asset.sha256 + "-" + hash + ".hulls")).string();
 }
 
-constexpr const char* kCacheMagic = "bingrasp-collision-cache 2";
+constexpr const char* kCacheMagic = "bingrasp-collision-cache 1";
 
 // Reads a cache entry; false if missing. A malformed entry sets *corrupt.
 bool ReadCache(const std::string& path, const std::string& params, std::vector<Points>* parts,
-               std::vector<double>* margins_m, bool* corrupt) {
+               bool* corrupt) {
   std::ifstream in(path);
   if (!in) return false;
   *corrupt = true;
@@ -341,16 +246,12 @@ bool ReadCache(const std::string& path, const std::string& params, std::vector<P
     return false;
   }
   parts->clear();
-  margins_m->clear();
   for (int p = 0; p < num_parts; ++p) {
     int n = 0;
-    double margin = 0.0;
-    if (!std::getline(in, line) ||
-        std::sscanf(line.c_str(), "part %d margin %la", &n, &margin) != 2 || n < 4 || n > 100000 ||
-        !(margin > 0 && margin < 1)) {
+    if (!std::getline(in, line) || std::sscanf(line.c_str(), "part %d", &n) != 1 || n < 4 ||
+        n > 100000) {
       return false;
     }
-    margins_m->push_back(margin);
     Points part;
     for (int i = 0; i < n; ++i) {
       if (!std::getline(in, line)) return false;
@@ -372,7 +273,7 @@ bool ReadCache(const std::string& path, const std::string& params, std::vector<P
 }
 
 bool WriteCache(const std::string& path, const std::string& params,
-                const std::vector<Points>& parts, const std::vector<double>& margins_m) {
+                const std::vector<Points>& parts) {
   std::error_code ec;
   fs::create_directories(fs::path(path).parent_path(), ec);
   static std::atomic<uint64_t> counter{0};
@@ -382,10 +283,8 @@ bool WriteCache(const std::string& path, const std::string& params,
     if (!out) return false;
     out << kCacheMagic << "\nparams " << params << "\nparts " << parts.size() << "\n";
     char buf[128];
-    for (size_t p = 0; p < parts.size(); ++p) {
-      const Points& part = parts[p];
-      std::snprintf(buf, sizeof(buf), "part %zu margin %a\n", part.size(), margins_m[p]);
-      out << buf;
+    for (const auto& part : parts) {
+      out << "part " << part.size() << "\n";
       for (const auto& v : part) {
         std::snprintf(buf, sizeof(buf), "%a %a %a\n", v.x(), v.y(), v.z());  // exact
         out << buf;
@@ -434,57 +333,12 @@ void SetExtents(CollisionModel* model) {
   model->min_half_extent_m = 0.5 * (hi - lo).minCoeff();
 }
 
-// How faithful the proxy (parts, each inflated by Bullet's margin) is to the render mesh:
-// how far mesh vertices stick out of it (they would overlap other objects), and how far its
-// surface stands off the mesh (other objects would rest on air there).
-void MeasureFidelity(const TriangleMesh& mesh, const SurfaceQuery& surface, CollisionModel* model) {
-  std::vector<HullFaces> parts;
-  for (const auto& part : model->parts_in_object_m) parts.push_back(FacesOf(part));
-  double outside = 0.0;
-  for (const auto& v : mesh.positions_m) {
-    double best = 1e30;
-    for (size_t k = 0; k < parts.size(); ++k) {
-      best = std::min(best, OutsideDistance(parts[k], v.cast<double>()) - model->part_margins_m[k]);
-    }
-    outside = std::max(outside, best);
-  }
-  model->mesh_outside_m = outside;
-  // The proxy surface, sampled about every 3 mm of its faces.
-  const double spacing_m = 0.003;
-  double gap = 0.0;
-  for (size_t k = 0; k < parts.size(); ++k) {
-    for (const auto& tri : parts[k].triangles) {
-      const double longest =
-          std::max({(tri[1] - tri[0]).norm(), (tri[2] - tri[1]).norm(), (tri[0] - tri[2]).norm()});
-      const int steps = std::max(1, static_cast<int>(std::ceil(longest / spacing_m)));
-      for (int a = 0; a <= steps; ++a) {
-        for (int b = 0; a + b <= steps; ++b) {
-          const double u = static_cast<double>(a) / steps, w = static_cast<double>(b) / steps;
-          const Eigen::Vector3d p = tri[0] + u * (tri[1] - tri[0]) + w * (tri[2] - tri[0]);
-          // Where another part covers this face, it is not the proxy's surface.
-          bool covered = false;
-          for (size_t j = 0; j < parts.size() && !covered; ++j) {
-            covered = j != k && OutsideDistance(parts[j], p) < -1e-4;
-          }
-          if (covered) continue;
-          const Eigen::Vector3f q = (p + model->part_margins_m[k] * tri[3]).cast<float>();
-          if (surface.Inside(q)) continue;
-          const float d = surface.Distance(q, 1.0f);
-          if (std::isfinite(d)) gap = std::max<double>(gap, d);
-        }
-      }
-    }
-  }
-  model->proxy_gap_m = gap;
-}
-
 }  // namespace
 
 CollisionLibrary CollisionLibrary::Build(const AssetLibrary& assets, const PhysicsOptions& options,
                                          int jobs, std::vector<std::string>* warnings) {
   CollisionLibrary library;
   library.models.resize(assets.assets.size());
-  library.surfaces.resize(assets.assets.size());
   library.cache_dir = options.ResolvedCacheDir();
   std::mutex mutex;
   auto warn = [&](const std::string& text) {
@@ -518,34 +372,30 @@ CollisionLibrary CollisionLibrary::Build(const AssetLibrary& assets, const Physi
         std::string params = CacheParams(asset, options);
         std::string path = CachePath(library.cache_dir, asset, params);
         bool corrupt = false;
-        if (ReadCache(path, params, &model.parts_in_object_m, &model.part_margins_m, &corrupt)) {
+        if (ReadCache(path, params, &model.parts_in_object_m, &corrupt)) {
           model.from_cache = true;
         } else {
           if (corrupt) {
             warn("collision cache entry " + path + " of '" + asset.spec.name +
                  "' is corrupt; recomputing it");
           }
-          model.parts_in_object_m = Decompose(asset.mesh, options, &model.part_margins_m);
+          model.parts_in_object_m = Decompose(asset.mesh, options);
           if (model.parts_in_object_m.empty()) {
             warn("convex decomposition of '" + asset.spec.name + "' failed; using its convex hull");
             model.kind = CollisionShape::kHull;
-          } else if (!WriteCache(path, params, model.parts_in_object_m, model.part_margins_m)) {
+          } else if (!WriteCache(path, params, model.parts_in_object_m)) {
             warn("cannot write the collision cache entry " + path);
           }
         }
       }
       if (model.kind == CollisionShape::kHull) {
-        model.part_margins_m.assign(1, 0.0);
-        model.parts_in_object_m = {
-            MakePart(asset.mesh.positions_m, options, &model.part_margins_m[0])};
+        model.parts_in_object_m = {MakePart(asset.mesh.positions_m, options)};
         if (model.parts_in_object_m[0].size() < 4) {
           throw InputError("mesh " + asset.spec.mesh_abspath + " of '" + asset.spec.name +
                            "' is flat or degenerate: it has no convex hull with volume");
         }
       }
       SetExtents(&model);
-      library.surfaces[i] = std::make_shared<SurfaceQuery>(asset.mesh);
-      MeasureFidelity(asset.mesh, *library.surfaces[i], &model);
     }
   };
   int threads =

@@ -20,7 +20,6 @@
 
 #include <Eigen/Core>
 #include <cstdint>
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -28,8 +27,6 @@
 #include "formats/config.h"
 #include "formats/manifest.h"
 #include "formats/scene.h"
-#include "gen/mesh_contact.h"
-#include "geometry/surface_query.h"
 
 namespace bingrasp {
 
@@ -76,27 +73,13 @@ struct PhysicsOptions {
   double settle_linear_speed_m_s = 0.01;    // settled: every object slower than this ...
   double settle_angular_speed_rad_s = 0.1;  // ... and turning slower than this ...
   double settle_duration_s = 0.5;           // ... for this long
-  // ... and then still for this long with the extra settle damping and rolling friction
-  // released and nothing asleep, no surface point moving more than static_tolerance_m: an
-  // object balanced on an edge, held by damping, falls here and settling goes on.
-  double static_check_s = 0.25;
-  double static_tolerance_m = 0.001;
-  // Rolling friction lever (m) during the check: rolling_friction would hold a box on an
-  // edge 7 mm off balance; this much only 0.7 mm off.
-  double static_rolling_friction = 0.001;
-  // Settled also means the render meshes (not only Bullet's shapes) rest: no vertex deeper
-  // than this inside another object, the floor or a wall ...
-  double max_mesh_penetration_m = 0.001;
-  // ... and no object farther than this from everything else (floating).
-  double max_mesh_gap_m = 0.001;
-  double spawn_clearance_m = 0.02;  // gap between spawned objects and everything below
-  int wave_size = 8;                // objects spawned together
-  double wave_interval_s = 0.3;     // simulated time between waves
-  int solver_iterations = 30;       // sequential impulse iterations per step
-  // Bullet contact margin. Bullet rounds edges and corners by it; hulls are shrunk by 0.73 of
-  // it so that faces stand proud and corners are cut by the same 0.27 margin (0.4 mm).
-  // Smaller margins let piles sink into each other (Bullet resolves deep contacts poorly).
-  double collision_margin_m = 0.0015;
+  double spawn_clearance_m = 0.02;          // gap between spawned objects and everything below
+  int wave_size = 8;                        // objects spawned together
+  double wave_interval_s = 0.3;             // simulated time between waves
+  int solver_iterations = 30;               // sequential impulse iterations per step
+  // Bullet contact margin; hulls are shrunk by it so surfaces stay where the mesh is. 1 mm
+  // leaves piles jittering for seconds, 2 mm settles them.
+  double collision_margin_m = 0.002;
   double linear_damping = 0.05;    // 1/s, Bullet's velocity damping
   double angular_damping = 0.2;    // 1/s
   double rolling_friction = 0.01;  // Bullet rolling friction (m), stops endless rolling
@@ -109,10 +92,7 @@ struct PhysicsOptions {
   double settle_angular_damping = 0.9;
   double gravity_m_s2 = 9.81;
   // Collision shapes.
-  // Vertices per convex hull: the fewest (32, 64, ... up to hull_max_vertices) whose hull is
-  // within hull_tolerance_m of the exact one (a box needs few, a curved scan many).
-  int hull_max_vertices = 256;
-  double hull_tolerance_m = 0.0002;
+  int hull_max_vertices = 64;  // vertices per convex hull
   // auto: decompose when mesh volume / hull volume < concave_volume_ratio and the hull's
   // extra volume (the cavities) is at least concave_min_missing_volume_m3; else one hull.
   double concave_volume_ratio = 0.8;
@@ -134,27 +114,18 @@ struct CollisionModel {
   CollisionShape kind = CollisionShape::kHull;  // kHull or kDecomposition, never kAuto
   // Convex parts: vertices of each hull, already shrunk by the collision margin.
   std::vector<std::vector<Eigen::Vector3f>> parts_in_object_m;
-  // Bullet margin of each part: the shrink it got (collision_margin_m, less for thin parts).
-  std::vector<double> part_margins_m;
   Eigen::Matrix4d object_from_body = Eigen::Matrix4d::Identity();      // COM, principal axes
   Eigen::Vector3d principal_inertia_per_kg = Eigen::Vector3d::Zero();  // m^2 (I / mass)
   double bounding_radius_m = 0.0;  // largest distance of a part vertex from the COM
   double min_half_extent_m = 0.0;  // smallest half side of the parts' box in the body frame
   double volume_ratio = 1.0;       // mesh volume / convex hull volume
   bool from_cache = false;         // decomposition read from the disk cache
-  // Fidelity of the proxy (parts inflated by the margin) to the render mesh, metres: how far
-  // mesh vertices stick out of it, and how far its surface stands off the mesh.
-  double mesh_outside_m = 0.0;
-  double proxy_gap_m = 0.0;
 };
 
 // Collision models of every asset of a library (same order). Built once, then read-only and
 // shared by all workers.
 struct CollisionLibrary {
   std::vector<CollisionModel> models;
-  // Closest-point / inside queries on each asset's render mesh (same order), for measuring
-  // penetration and gaps of settled scenes on the meshes that are rendered.
-  std::vector<std::shared_ptr<const SurfaceQuery>> surfaces;
   int num_decomposed = 0;  // decompositions computed in this build
   int num_from_cache = 0;  // decompositions read from the cache
   std::string cache_dir;   // where decompositions were cached ("" if caching failed)
@@ -171,25 +142,17 @@ struct SettledScene {
   std::vector<int> asset_of_object;  // library index of objects[i]
   BinRecord bin;
   PhysicsRecord physics;
-  double table_z_m = 0.0;    // world z of the table top
-  int sim_steps = 0;         // steps taken (for benchmarks)
-  MeshContacts contacts;     // render-mesh penetration and gaps of `objects` (same order)
-  bool static_rest = false;  // Bullet's bodies rested through the undamped check
+  double table_z_m = 0.0;  // world z of the table top
+  int sim_steps = 0;       // steps taken (for benchmarks)
 };
 
 // Samples a bin and objects for (seed, scene_index), drops the objects and simulates until
 // they settle or max_sim_time_s passes. Objects whose centre of mass ends outside the bin's
 // inner box (including on a wall top) are removed, counted, and the rest settled again.
-// `settled` in the result means: statically resting (through the undamped check) and the
-// render meshes within max_mesh_penetration_m and max_mesh_gap_m; max_penetration_m and
-// max_gap_m are measured on the render meshes.
-// `start_world_from_object` (tests): if given, its size is the object count and object i
-// starts at that pose (mesh frame in world) instead of a random drop.
 SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& collision,
                            const BinOptions& bin_options,
                            const ObjectSamplingOptions& object_options,
                            const PhysicsOptions& physics_options, uint64_t seed,
-                           int64_t scene_index,
-                           const std::vector<Eigen::Matrix4d>* start_world_from_object = nullptr);
+                           int64_t scene_index);
 
 }  // namespace bingrasp

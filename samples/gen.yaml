@@ -25,17 +25,12 @@ physics:
   max_sim_time_s: 8              # cap on simulated time per scene
   settle_linear_speed_m_s: 0.01  # settled: all objects slower than 1 cm/s ...
   settle_angular_speed_rad_s: 0.1  # ... and 0.1 rad/s ...
-  settle_duration_s: 0.5         # ... for 0.5 s ...
-  static_check_s: 0.25           # ... and still for this long with extra damping off, awake,
-  static_tolerance_m: 0.001      #   no point moving more than this,
-  static_rolling_friction: 0.001 #   with this rolling friction (a box falls off its edge)
-  max_mesh_penetration_m: 0.001  # settled also needs the render meshes within 1 mm of each
-  max_mesh_gap_m: 0.001          #   other, floor, walls; no object floating more than 1 mm
+  settle_duration_s: 0.5         # ... for 0.5 s
   spawn_clearance_m: 0.02        # gap below each spawn wave
   wave_size: 8                   # objects dropped together
   wave_interval_s: 0.3           # simulated time between waves
   solver_iterations: 30
-  collision_margin_m: 0.0015     # Bullet's; hulls shrunk to match, surfaces within 0.4 mm
+  collision_margin_m: 0.002      # hulls are shrunk by it, so surfaces stay exact
   linear_damping: 0.05
   angular_damping: 0.2
   rolling_friction: 0.01         # lever arm (m) of rolling resistance: cans stop rolling
@@ -44,9 +39,8 @@ physics:
   settle_damping_after_s: 1.0    # after the last wave has fallen this long ...
   settle_linear_damping: 0.9     # ... damping (1/s) rises to these, draining a pile's creep
   settle_angular_damping: 0.9
-  gravity_m_s2: 9.81
-  hull_max_vertices: 256         # per convex hull, at most ...
-  hull_tolerance_m: 0.0002       # ... the fewest within this of the exact hull
+  gravity_m_s2: 9.81             # m/s^2
+  hull_max_vertices: 64          # per convex hull
   concave_volume_ratio: 0.8      # volume / hull volume below this ...
   concave_min_missing_volume_m3: 5.0e-5  # ... and cavities of 50 ml or more -> decomposition
   decomposition_max_parts: 8     # convex parts per decomposed object
