@@ -52,6 +52,7 @@ std::string TinyScene(const std::string& dir) {
     v.intrinsics.width = w;
     v.intrinsics.height = w - 1;
     v.rgb = Raster<uint8_t>(w, w - 1, 3, 7);
+    v.depth = Raster<float>(w, w - 1, 1, 0.5f);  // every view needs rgb and depth
     s.views.push_back(v);
   }
   const std::string path = (fs::path(dir) / "scene_000003.h5").string();

@@ -121,6 +121,12 @@ std::string ViewStem(int64_t scene_index, size_t view) {
 std::string ResolveObjectMesh(const ExportSource& source, const SceneRecord& scene,
                               const SceneObject& object) {
   std::vector<fs::path> folders;
+  // The dataset's manifest (dataset.json: objects_manifest, relative to the dataset folder)
+  // first: scene files record only the manifest's file name and sha256.
+  if (!source.manifest().objects_manifest.empty()) {
+    const fs::path m(source.manifest().objects_manifest);
+    folders.push_back((m.is_absolute() ? m : fs::path(source.root()) / m).parent_path());
+  }
   const fs::path manifest(scene.manifest_path);
   folders.push_back(manifest.parent_path());
   folders.push_back(fs::path(source.root()) / manifest.parent_path());
