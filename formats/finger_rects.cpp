@@ -62,7 +62,8 @@ std::vector<FingerRect> ExtractFingerRects(const ViewRecord& view,
     }
   }
   const double fx = view.intrinsics.fx();
-  for (auto& [id, cands] : by_object) {
+  for (auto& [object_id, cands] : by_object) {
+    const auto id = object_id;  // a structured binding cannot be captured in C++17 (clang)
     std::sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) {
       if (a.score != b.score) return a.score > b.score;
       return std::tie(a.v, a.u, a.k) < std::tie(b.v, b.u, b.k);
