@@ -80,11 +80,9 @@ MassProperties FromIntegrals(const Integrals& in, const Eigen::Vector3d& origin)
   return mp;
 }
 
-// True when every edge is used as often in one direction as in the other (by welded
-// positions): the surface then bounds a solid and the divergence theorem is exact, even
-// with non-manifold edges. Small slivers left by dropped zero-area triangles are tolerated
-// when the surface's total area vector still vanishes.
-bool IsClosedOriented(const TriangleMesh& mesh) {
+// Vertex index -> index of its exact position (-0 and +0 count as one), so that faces split
+// at seams still share edges.
+std::vector<int> WeldByPosition(const TriangleMesh& mesh) {
   struct PosHash {
     size_t operator()(const Eigen::Vector3f& p) const {
       uint64_t h = 0xCBF29CE484222325ULL;
@@ -102,6 +100,15 @@ bool IsClosedOriented(const TriangleMesh& mesh) {
     }
     weld[i] = ids.emplace(p, static_cast<int>(ids.size())).first->second;
   }
+  return weld;
+}
+
+// True when every edge is used as often in one direction as in the other (by welded
+// positions): the surface then bounds a solid and the divergence theorem is exact, even
+// with non-manifold edges. Small slivers left by dropped zero-area triangles are tolerated
+// when the surface's total area vector still vanishes.
+bool IsClosedOriented(const TriangleMesh& mesh) {
+  const std::vector<int> weld = WeldByPosition(mesh);
   std::unordered_map<uint64_t, int> balance;  // +1 for a->b with a<b, -1 for b->a
   balance.reserve(mesh.triangles.size() * 2);
   for (const auto& t : mesh.triangles) {
@@ -134,24 +141,9 @@ bool IsClosedOriented(const TriangleMesh& mesh) {
 
 // The triangles of each connected body (by welded positions), largest first.
 std::vector<std::vector<int>> Bodies(const TriangleMesh& mesh) {
-  struct PosHash {
-    size_t operator()(const Eigen::Vector3f& p) const {
-      uint64_t h = 0xCBF29CE484222325ULL;
-      const unsigned char* b = reinterpret_cast<const unsigned char*>(p.data());
-      for (int i = 0; i < 12; ++i) h = (h ^ b[i]) * 0x100000001B3ULL;
-      return static_cast<size_t>(h);
-    }
-  };
-  std::unordered_map<Eigen::Vector3f, int, PosHash> ids;
-  std::vector<int> weld(mesh.positions_m.size());
-  for (size_t i = 0; i < mesh.positions_m.size(); ++i) {
-    Eigen::Vector3f p = mesh.positions_m[i];
-    for (int k = 0; k < 3; ++k) {
-      if (p[k] == 0.0f) p[k] = 0.0f;
-    }
-    weld[i] = ids.emplace(p, static_cast<int>(ids.size())).first->second;
-  }
-  std::vector<int> parent(ids.size());
+  const std::vector<int> weld = WeldByPosition(mesh);
+  // Welded ids are handed out in order: their count is the largest plus one.
+  std::vector<int> parent(weld.empty() ? 0 : *std::max_element(weld.begin(), weld.end()) + 1);
   std::iota(parent.begin(), parent.end(), 0);
   auto find = [&](int a) {
     while (parent[a] != a) a = parent[a] = parent[parent[a]];
