@@ -97,7 +97,55 @@ struct PlyElement {
   uint64_t count = 0;
   uint64_t min_binary_bytes = 0;  // per element: scalars + list counts (lists may be empty)
   uint64_t values = 0;            // per element: scalar and list-count values (ASCII)
+  std::vector<bool> is_list;      // per property
 };
+
+bool IsNumber(const std::string& t) {
+  if (t.empty()) return false;
+  char* end = nullptr;
+  std::strtod(t.c_str(), &end);
+  return end == t.c_str() + t.size();
+}
+
+// ASCII PLY bodies are checked value by value: assimp's reader turns a non-number list count
+// into a face its triangulation step then aborts on (ai_assert), found by scripts/fuzz.
+void CheckPlyAsciiBody(const std::string& path, size_t header_bytes,
+                       const std::vector<PlyElement>& elements) {
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(header_bytes));
+  uint64_t vertices = 0;
+  for (const auto& e : elements) {
+    if (e.name == "vertex") vertices = e.count;
+  }
+  std::string t;
+  for (const auto& e : elements) {
+    for (uint64_t i = 0; i < e.count; ++i) {
+      auto where = [&] { return "PLY " + e.name + " " + std::to_string(i) + ": "; };
+      for (bool list : e.is_list) {
+        if (!(in >> t)) throw InputError(path + ": " + where() + "the file ends early");
+        if (!list) {
+          if (!IsNumber(t)) throw InputError(path + ": " + where() + "'" + t + "' is not a number");
+          continue;
+        }
+        uint64_t n = 0;
+        if (!ParseCount(t, &n) || n > 1000000) {
+          throw InputError(path + ": " + where() + "list length '" + t + "' is not a count");
+        }
+        if (e.name == "face" && n < 3)
+          throw InputError(path + ": " + where() + "has " + t + " corners (expected 3 or more)");
+        for (uint64_t k = 0; k < n; ++k) {
+          if (!(in >> t)) throw InputError(path + ": " + where() + "the file ends early");
+          uint64_t idx = 0;
+          if (e.name == "face" && (!ParseCount(t, &idx) || idx >= vertices)) {
+            throw InputError(path + ": " + where() + "vertex index '" + t + "' is not in 0.." +
+                             std::to_string(vertices ? vertices - 1 : 0));
+          }
+          if (!IsNumber(t)) throw InputError(path + ": " + where() + "'" + t + "' is not a number");
+        }
+      }
+    }
+  }
+}
 
 void CheckPly(const std::string& path, uint64_t file_size) {
   const std::string head = ReadHead(path, kMaxPlyHeader);
@@ -133,7 +181,7 @@ void CheckPly(const std::string& path, uint64_t file_size) {
       PlyElement e;
       std::string count;
       words >> e.name >> count;
-      if (!ParseCount(count, &e.count)) fail(where + "element count '" + count + "' is no number");
+      if (!ParseCount(count, &e.count)) fail(where + "element count '" + count + "' is not a number");
       if (e.count > kMaxElements) {
         fail(where + "declares " + count + " " + e.name + " elements, more than bingrasp reads");
       }
@@ -149,9 +197,11 @@ void CheckPly(const std::string& path, uint64_t file_size) {
         if (!PlyTypeSize(count_type) || !PlyTypeSize(item_type))
           fail(where + "unknown list type '" + count_type + " " + item_type + "'");
         e.min_binary_bytes += PlyTypeSize(count_type);
+        e.is_list.push_back(true);
       } else {
         if (!PlyTypeSize(type)) fail(where + "unknown property type '" + type + "'");
         e.min_binary_bytes += PlyTypeSize(type);
+        e.is_list.push_back(false);
       }
       e.values += 1;
     } else if (key != "comment" && key != "obj_info" && key != "ply" && !key.empty()) {
@@ -180,6 +230,7 @@ void CheckPly(const std::string& path, uint64_t file_size) {
          " bytes of data) but the file holds " + std::to_string(body) +
          " bytes after its header (truncated or corrupt)");
   }
+  if (format == "ascii") CheckPlyAsciiBody(path, header_bytes, elements);
 }
 
 // ---- STL ----

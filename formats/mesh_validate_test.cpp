@@ -115,6 +115,21 @@ TEST(MeshFormats, PlyCountsCheckedBeforeParsing) {
   WriteText(dir.File("noprops.ply"),
             "ply\nformat binary_little_endian 1.0\nelement junk 1000000\nend_header\n");
   ExpectRefused(dir.File("noprops.ply"), "has no properties");
+  // A non-number list count made assimp's triangulation abort (found by scripts/fuzz).
+  const std::string tetra_head = "ply\nformat ascii 1.0\nelement vertex 4\n" + vertex_props +
+                                 "element face 4\nproperty list uchar int vertex_indices\n" +
+                                 "end_header\n0 0 0\n0.05 0 0\n0 0.05 0\n0 0 0.05\n";
+  WriteText(dir.File("badcount.ply"), tetra_head + "3 0 2 1\n! 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  ExpectRefused(dir.File("badcount.ply"), "PLY face 1: list length '!' is not a count");
+  WriteText(dir.File("badindex.ply"), tetra_head + "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 9\n");
+  ExpectRefused(dir.File("badindex.ply"), "PLY face 3: vertex index '9' is not in 0..3");
+  WriteText(dir.File("twocorners.ply"), tetra_head + "3 0 2 1\n2 0 1\n3 0 3 2\n3 1 2 3 0\n");
+  ExpectRefused(dir.File("twocorners.ply"), "has 2 corners");
+  WriteText(dir.File("nan.ply"),
+            "ply\nformat ascii 1.0\nelement vertex 1\n" + vertex_props + "end_header\n0 zero 0\n");
+  ExpectRefused(dir.File("nan.ply"), "'zero' is not a number");
+  WriteText(dir.File("tetra.ply"), tetra_head + "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  EXPECT_EQ(LoadMesh(dir.File("tetra.ply"), {}).num_triangles(), 4);
   WriteText(dir.File("notply.ply"), "solid cube\n");
   ExpectRefused(dir.File("notply.ply"), "not a PLY file");
 }
