@@ -206,12 +206,50 @@ struct Tally {
 
 double Percent(long long a, long long b) { return b > 0 ? 100.0 * a / b : 0.0; }
 
+// The dataset folder a scene file belongs to (DIR/scenes/scene_X.h5 with DIR/dataset.json),
+// or "" when it is a loose file.
+std::string DatasetOf(const std::string& input) {
+  if (fs::is_directory(input)) return fs::exists(fs::path(input) / "dataset.json") ? input : "";
+  const fs::path dir = fs::path(input).parent_path().parent_path();
+  return fs::exists(dir / "dataset.json") ? dir.string() : "";
+}
+
+// The gripper to label with: --gripper, else the one the labels were made with (recorded in
+// dataset.json by gen and by every annotate run), never silently the default.
+ConfigMap ResolveGripperConfig(const Options& opt, const std::string& dataset,
+                               std::string* source) {
+  if (!opt.gripper_path.empty()) {
+    *source = opt.gripper_path;
+    return ConfigMap::LoadFile(opt.gripper_path);
+  }
+  if (!dataset.empty()) {
+    const DatasetManifest manifest = ReadDatasetManifest(dataset);
+    if (!manifest.gripper_yaml.empty()) {
+      *source = (fs::path(dataset) / "dataset.json").string() + " (the recorded gripper)";
+      return ConfigMap::LoadString(manifest.gripper_yaml, *source);
+    }
+  }
+  // A loose scene file: the gripper its labels record (each view's labels/ 'gripper').
+  const std::vector<std::string> scenes = ResolveScenePaths(opt.input);
+  if (!scenes.empty()) {
+    const SceneRecord first = ReadScene(scenes.front());
+    if (!first.views.empty() && first.views.front().labels_attrs.count("gripper")) {
+      *source = scenes.front() + " (the gripper its labels record)";
+      return ConfigMap::LoadString(first.views.front().labels_attrs.at("gripper"), *source);
+    }
+  }
+  throw InputError(opt.input +
+                   ": no --gripper given and no gripper is recorded for these scenes "
+                   "(dataset.json 'gripper'); pass --gripper FILE (e.g. " +
+                   DefaultSamplePath("gripper.yaml") + ")");
+}
+
 int Run(const Options& opt) {
-  const std::string gripper_path =
-      opt.gripper_path.empty() ? DefaultSamplePath("gripper.yaml") : opt.gripper_path;
   CheckSetPrefixes(opt.sets, {"annotate", "gripper"},
                    "bingrasp-annotate takes annotate.KEY=VALUE and gripper.KEY=VALUE");
-  ConfigMap gripper_root = ConfigMap::LoadFile(gripper_path);
+  const std::string dataset = DatasetOf(opt.input);
+  std::string gripper_path;
+  ConfigMap gripper_root = ResolveGripperConfig(opt, dataset, &gripper_path);
   for (const std::string& set : SetsUnder(opt.sets, "gripper", false)) {
     gripper_root.Override(set.substr(std::string("gripper.").size()), "--set " + set);
   }
@@ -263,12 +301,23 @@ int Run(const Options& opt) {
     progress.Update(static_cast<long long>(k + 1));
   }
   progress.Finish();
-  if (is_dataset && fs::exists(fs::path(opt.input) / "dataset.json")) {
-    DatasetManifest manifest = ReadDatasetManifest(opt.input);
+  // dataset.json records the gripper of its scenes' labels: the new one when every scene was
+  // re-labelled, none when one file of it now has other labels than the rest.
+  if (!dataset.empty()) {
+    DatasetManifest manifest = ReadDatasetManifest(dataset);
     ConfigWriter writer;
     gripper.Write(&writer);
-    manifest.gripper_yaml = writer.Text();
-    WriteDatasetManifest(opt.input, manifest);
+    const bool all = is_dataset || ResolveScenePaths(dataset).size() == scenes.size();
+    if (all || manifest.gripper_yaml == writer.Text()) {
+      manifest.gripper_yaml = writer.Text();
+    } else {
+      manifest.gripper_yaml.clear();
+      std::fprintf(stderr,
+                   "bingrasp-annotate: %s now holds labels of two grippers; its dataset.json "
+                   "records none (re-label the whole dataset to record one)\n",
+                   dataset.c_str());
+    }
+    WriteDatasetManifest(dataset, manifest);
   }
   std::printf("bingrasp-annotate: %zu scenes, %lld views with gripper '%s' (%s)\n", scenes.size(),
               views, gripper.name.c_str(), gripper_path.c_str());
@@ -295,7 +344,8 @@ int main(int argc, char** argv) {
   bingrasp::AddToolArgs(app, &common);
   std::string stride;
   app.add_option("input", opt.input, "dataset folder or scene .h5 file")->required();
-  app.add_option("--gripper", opt.gripper_path, "gripper YAML (default samples/gripper.yaml)");
+  app.add_option("--gripper", opt.gripper_path,
+                 "gripper YAML (default: the gripper recorded in the dataset's dataset.json)");
   app.add_option("--objects", opt.objects_path,
                  "object manifest the scenes were made from (default: the dataset's, from "
                  "dataset.json, or the scene's file name beside the dataset)");

@@ -295,6 +295,14 @@ for path in sys.argv[1:]:
 PY
     then pass "label 0 <=> instance 0 on every view (gen and re-labelled)"; else fail "label 0 <=> instance 0"; fi
   fi
+  # Gripper provenance: without --gripper, the gripper the labels were made with.
+  expect_exit 0 "annotate without --gripper re-labels one scene of the 15 mm dataset" \
+    "$ann" "$tmp/gen/cup15/scenes/scene_000000.h5"
+  expect_in "rec-gripper-15mm-cup" "it reuses the recorded gripper, not the default"
+  mkdir -p "$tmp/gen/loose" && cp "$scene" "$tmp/gen/loose/"
+  expect_exit 2 "annotate of a loose scene file without --gripper" \
+    "$ann" "$tmp/gen/loose/scene_000000.h5"
+  expect_in "--gripper" "the message asks for --gripper"
 
   sed 's/views: 2/viewz: 2/' "$cfg" >"$tmp/gen/typo.yaml"
   expect_exit 2 "gen with a typo in the config" "$gen" --config "$tmp/gen/typo.yaml" --out "$tmp/gen/t"
