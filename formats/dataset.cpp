@@ -39,7 +39,8 @@ int64_t SceneIndexOfFile(const std::string& path) {
   return ReadScene(path, meta).scene_index;
 }
 
-void WriteDatasetManifest(const std::string& dataset_dir, const DatasetManifest& m) {
+void WriteDatasetManifest(const std::string& dataset_dir, const DatasetManifest& m,
+                          const std::string& file_name) {
   nlohmann::ordered_json j;
   j["format_version"] = m.format_version;
   j["generator_version"] = m.generator_version;
@@ -63,12 +64,12 @@ void WriteDatasetManifest(const std::string& dataset_dir, const DatasetManifest&
     if (!extra.is_object()) throw WorkError("dataset.json extra fields must be a JSON object");
     for (auto it = extra.begin(); it != extra.end(); ++it) j[it.key()] = it.value();
   }
-  const std::string path = (fs::path(dataset_dir) / "dataset.json").string();
+  const std::string path = (fs::path(dataset_dir) / file_name).string();
   WriteFileAtomic(path, j.dump(2) + "\n");
 }
 
-DatasetManifest ReadDatasetManifest(const std::string& dataset_dir) {
-  const std::string path = (fs::path(dataset_dir) / "dataset.json").string();
+DatasetManifest ReadDatasetManifest(const std::string& dataset_dir, const std::string& file_name) {
+  const std::string path = (fs::path(dataset_dir) / file_name).string();
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": not found (is this a bingrasp dataset folder?)");
   std::stringstream buf;

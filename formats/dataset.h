@@ -29,10 +29,13 @@ std::string SidecarFileName(int64_t scene_index);
 // Scene index of a scene file: from its name (scene_XXXXXX.h5), else its scene_index attribute.
 int64_t SceneIndexOfFile(const std::string& path);
 
-// Writes DIR/dataset.json atomically.
-void WriteDatasetManifest(const std::string& dataset_dir, const DatasetManifest& manifest);
-// Reads DIR/dataset.json; throws InputError naming the file when missing or malformed.
-DatasetManifest ReadDatasetManifest(const std::string& dataset_dir);
+// Writes DIR/dataset.json (or DIR/<file_name>) atomically.
+void WriteDatasetManifest(const std::string& dataset_dir, const DatasetManifest& manifest,
+                          const std::string& file_name = "dataset.json");
+// Reads DIR/dataset.json (or DIR/<file_name>); throws InputError naming the file when
+// missing or malformed.
+DatasetManifest ReadDatasetManifest(const std::string& dataset_dir,
+                                    const std::string& file_name = "dataset.json");
 
 // Scene files of a path that is either a scene file or a dataset folder (via dataset.json,
 // or by listing scenes/*.h5 when dataset.json is absent). Throws InputError if none.

@@ -27,6 +27,8 @@ namespace bingrasp {
 
 namespace {
 
+const char* const kPlanFile = ".bingrasp-plan.json";
+
 int64_t ParseIndex(const std::string& text, const std::string& what, const std::string& whole) {
   if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) {
     throw InputError(what + " '" + whole + "': expected a non-negative integer, got '" + text +
@@ -177,11 +179,15 @@ void JoinDataset(const std::string& dir, const RunProvenance& run) {
   ScopedSlot hold(&lock, DatasetLock::kManifest);
   RemoveDeadTemporaries(dir);
   std::error_code ec;
-  const fs::path json_path = fs::path(dir) / "dataset.json";
+  // The runs' plan (identity and planned ranges) lives in DIR/.bingrasp-plan.json, so a
+  // dataset.json exists only once a run has finished and merged.
+  const bool have_plan = fs::exists(fs::path(dir) / kPlanFile, ec);
+  const std::string known = have_plan ? kPlanFile : "dataset.json";
+  const fs::path json_path = fs::path(dir) / known;
   DatasetManifest m;
   ojson extra = ojson::object();
   if (fs::exists(json_path, ec)) {
-    m = ReadDatasetManifest(dir);
+    m = ReadDatasetManifest(dir, known);
     extra = ParseExtra(m);
     const std::string where = json_path.string() + " holds another dataset: ";
     const std::string hint = "; use another --out, or the same options as the runs that made it";
@@ -236,7 +242,7 @@ void JoinDataset(const std::string& dir, const RunProvenance& run) {
   planned.push_back(run.planned);
   extra["planned_scenes"] = RangesJson(UnionRanges(planned));
   m.json_extra = extra.dump();
-  WriteDatasetManifest(dir, m);
+  WriteDatasetManifest(dir, m, kPlanFile);
 }
 
 namespace {
@@ -281,10 +287,21 @@ MergeReport MergeDataset(const std::string& dir, const MergeOptions& options) {
 
   DatasetManifest m;
   ojson extra = ojson::object();
-  const bool had_json = fs::exists(fs::path(dir) / "dataset.json", ec);
-  if (had_json) {
+  const bool have_json = fs::exists(fs::path(dir) / "dataset.json", ec);
+  const bool have_plan = fs::exists(fs::path(dir) / kPlanFile, ec);
+  const bool had_json = have_json || have_plan;
+  std::vector<std::pair<int64_t, int64_t>> plan_ranges;
+  if (have_json) {
     m = ReadDatasetManifest(dir);
     extra = ParseExtra(m);
+  }
+  if (have_plan) {
+    const DatasetManifest plan = ReadDatasetManifest(dir, kPlanFile);
+    plan_ranges = PlannedOf(ParseExtra(plan));
+    if (!have_json) {
+      m = plan;
+      extra = ParseExtra(plan);
+    }
   }
   std::map<int64_t, std::string> files;  // index -> relative path
   std::set<int64_t> failed_markers;
@@ -355,7 +372,9 @@ MergeReport MergeDataset(const std::string& dir, const MergeOptions& options) {
     for (const ViewRecord& v : s.views) classes.Add(v);
   }
 
-  std::vector<std::pair<int64_t, int64_t>> planned = UnionRanges(PlannedOf(extra));
+  std::vector<std::pair<int64_t, int64_t>> planned = PlannedOf(extra);
+  planned.insert(planned.end(), plan_ranges.begin(), plan_ranges.end());
+  planned = UnionRanges(planned);
   if (planned.empty() && !files.empty())
     planned.push_back({files.begin()->first, files.rbegin()->first + 1});
   ojson failed = ojson::array();

@@ -124,6 +124,7 @@ void PrepareOut(const GenCommand& command, const GenContext& context, const Scen
     }
     // Old scene files of another run must not pass as part of this dataset.
     fs::remove(out / "dataset.json", ec);
+    fs::remove(out / ".bingrasp-plan.json", ec);
     for (const auto& entry : fs::directory_iterator(out / "scenes", ec)) {
       const std::string ext = entry.path().extension().string();
       if (ext == ".h5" || ext == ".failed" || ext == ".png") fs::remove(entry.path(), ec);
@@ -138,7 +139,8 @@ void PrepareOut(const GenCommand& command, const GenContext& context, const Scen
     // A plain run needs a new folder; checked under the dataset.json lock so two plain runs
     // started together cannot both pass.
     lock->Lock(DatasetLock::kManifest, true);
-    bool empty = !fs::exists(out / "dataset.json", ec);
+    bool empty =
+        !fs::exists(out / "dataset.json", ec) && !fs::exists(out / ".bingrasp-plan.json", ec);
     for (const auto& entry : fs::directory_iterator(out / "scenes", ec)) {
       if (entry.path().extension() == ".h5") empty = false;
     }
