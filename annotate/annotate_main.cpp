@@ -20,6 +20,8 @@
 #include "formats/cli.h"
 #include "formats/config.h"
 #include "formats/dataset.h"
+#include "formats/dataset_lock.h"
+#include "formats/dataset_merge.h"
 #include "formats/error.h"
 #include "formats/image_io.h"
 #include "formats/manifest.h"
@@ -40,6 +42,9 @@ struct Options {
   int jobs = 0;
   std::vector<std::string> sets;  // --set annotate.KEY=V / gripper.KEY=V (--stride N included)
   bool preview = false;
+  std::string out_dir;   // "" = re-label in place; else a folder of sidecar label files
+  std::string scenes;    // --scenes A:B ("" = all)
+  bool partial = false;  // label a dataset that is not complete
 };
 
 // Assets of one manifest, loaded once for all scenes that use it.
@@ -58,8 +63,10 @@ std::string ResolveManifestPath(const SceneRecord& scene, const std::string& sce
   const fs::path dataset_dir = scene_dir.parent_path();
   std::string found = objects_override;
   std::error_code ec;
-  if (found.empty() && fs::is_regular_file(dataset_dir / "dataset.json", ec)) {
-    const DatasetManifest m = ReadDatasetManifest(dataset_dir.string());
+  // dataset.json, or the plan of a dataset still being written (--partial).
+  for (const char* json : {"dataset.json", ".bingrasp-plan.json"}) {
+    if (!found.empty() || !fs::is_regular_file(dataset_dir / json, ec)) continue;
+    const DatasetManifest m = ReadDatasetManifest(dataset_dir.string(), json);
     if (!m.objects_manifest.empty()) {
       const fs::path p(m.objects_manifest);
       const fs::path resolved = p.is_absolute() ? p : dataset_dir / p;
@@ -222,16 +229,21 @@ ConfigMap ResolveGripperConfig(const Options& opt, const std::string& dataset,
     *source = opt.gripper_path;
     return ConfigMap::LoadFile(opt.gripper_path);
   }
-  if (!dataset.empty()) {
-    const DatasetManifest manifest = ReadDatasetManifest(dataset);
+  std::error_code ec;
+  for (const char* json : {"dataset.json", ".bingrasp-plan.json"}) {
+    if (dataset.empty() || !fs::is_regular_file(fs::path(dataset) / json, ec)) continue;
+    const DatasetManifest manifest = ReadDatasetManifest(dataset, json);
     if (!manifest.gripper_yaml.empty()) {
-      *source = (fs::path(dataset) / "dataset.json").string() + " (the recorded gripper)";
+      *source = (fs::path(dataset) / json).string() + " (the recorded gripper)";
       return ConfigMap::LoadString(manifest.gripper_yaml, *source);
     }
+    throw InputError((fs::path(dataset) / json).string() +
+                     ": records no gripper (its scenes hold labels of different grippers, or "
+                     "none); pass --gripper FILE");
   }
   // A loose scene file: the gripper its labels record (each view's labels/ 'gripper').
   const std::vector<std::string> scenes = ResolveScenePaths(opt.input);
-  if (!scenes.empty()) {
+  if (dataset.empty() && !scenes.empty()) {
     const SceneRecord first = ReadScene(scenes.front());
     if (!first.views.empty() && first.views.front().labels_attrs.count("gripper")) {
       *source = scenes.front() + " (the gripper its labels record)";
@@ -244,70 +256,209 @@ ConfigMap ResolveGripperConfig(const Options& opt, const std::string& dataset,
                    DefaultSamplePath("gripper.yaml") + ")");
 }
 
+// The dataset folder a scene or folder belongs to, complete or still being written (DIR, or
+// DIR of DIR/scenes/scene_X.h5 when DIR looks like a dataset); "" for a loose file.
+std::string DatasetFolderOf(const std::string& input) {
+  std::error_code ec;
+  if (fs::is_directory(input, ec)) return input;
+  const fs::path scenes = fs::path(input).parent_path();
+  if (scenes.filename() != "scenes") return "";
+  const fs::path dir = scenes.parent_path();
+  for (const char* marker : {"dataset.json", ".bingrasp-plan.json", ".bingrasp.lock"}) {
+    if (fs::exists(dir / marker, ec)) return dir.empty() ? "." : dir.string();
+  }
+  return "";
+}
+
+// The scene files to label: those of the input, restricted to --scenes A:B.
+std::vector<std::string> SelectScenes(const Options& opt) {
+  std::vector<std::string> all = ResolveScenePaths(opt.input);
+  if (opt.scenes.empty()) return all;
+  const SceneRange range = ParseSceneRange(opt.scenes);
+  std::vector<std::string> chosen;
+  for (const std::string& path : all) {
+    const int64_t index = SceneIndexOfFile(path);
+    if (index >= range.begin && index < range.end) chosen.push_back(path);
+  }
+  if (chosen.empty()) {
+    throw InputError(opt.input + ": no scene files in --scenes " + opt.scenes + " (it holds " +
+                     std::to_string(all.size()) + ")");
+  }
+  return chosen;
+}
+
+// Free space needed for the re-labelled copies: in place, every new file is written beside
+// the old one and all are renamed at the end.
+void CheckFreeSpace(const std::vector<std::string>& scenes) {
+  std::error_code ec;
+  std::uintmax_t need = 0;
+  for (const std::string& s : scenes) need += fs::file_size(s, ec);
+  const fs::path dir = fs::absolute(scenes.front()).parent_path();
+  const fs::space_info space = fs::space(dir, ec);
+  if (!ec && space.available < need + (need / 20)) {
+    throw InputError(dir.string() + ": " + std::to_string(space.available >> 20) +
+                     " MiB free, but re-labelling in place writes a new copy of the " +
+                     std::to_string(scenes.size()) + " scene files (" + std::to_string(need >> 20) +
+                     " MiB) before it replaces them; free space, or write sidecar labels with "
+                     "--out LABELDIR");
+  }
+}
+
+// One scene to label, checked before any file is changed.
+struct SceneJob {
+  std::string path;
+  int64_t index = 0;
+  std::string manifest_path;
+  std::vector<int> asset_of_object;
+  AnnotateOptions options;
+  std::string target;  // the file it becomes: the scene itself, or its sidecar
+};
+
+// Temporaries not yet renamed into place; removed unless Commit() ran.
+class PendingFiles {
+ public:
+  ~PendingFiles() {
+    std::error_code ec;
+    for (const auto& f : files_) fs::remove(f.first, ec);
+  }
+  void Add(const std::string& tmp, const std::string& target) { files_.push_back({tmp, target}); }
+  void Commit() {
+    for (size_t i = 0; i < files_.size(); ++i) {
+      CommitTemporary(files_[i].first, files_[i].second);
+      files_[i].first.clear();
+    }
+    files_.clear();
+  }
+
+ private:
+  std::vector<std::pair<std::string, std::string>> files_;
+};
+
 int Run(const Options& opt) {
   CheckSetPrefixes(opt.sets, {"annotate", "gripper"},
                    "bingrasp-annotate takes annotate.KEY=VALUE and gripper.KEY=VALUE");
+  const bool in_place = opt.out_dir.empty();
+  const std::string folder = DatasetFolderOf(opt.input);
+  // A dataset being written, or one whose run died, is not re-labelled unless asked.
+  if (!folder.empty() && !opt.partial) {
+    const std::string reason = DatasetIncompleteReason(folder);
+    if (!reason.empty()) {
+      throw InputError(folder + ": " + reason +
+                       "; or pass --partial to label the scene files present now");
+    }
+  }
   const std::string dataset = DatasetOf(opt.input);
   std::string gripper_path;
-  ConfigMap gripper_root = ResolveGripperConfig(opt, dataset, &gripper_path);
+  ConfigMap gripper_root = ResolveGripperConfig(opt, folder, &gripper_path);
   for (const std::string& set : SetsUnder(opt.sets, "gripper", false)) {
     gripper_root.Override(set.substr(std::string("gripper.").size()), "--set " + set);
   }
   const GripperModel gripper = GripperFromConfig(gripper_root);
   const std::vector<std::string> annotate_sets = SetsUnder(opt.sets, "annotate", false);
   const int jobs = ResolveJobs(opt.jobs);
-  const std::vector<std::string> scenes = ResolveScenePaths(opt.input);
-  const bool is_dataset = fs::is_directory(opt.input);
+  const std::vector<std::string> scenes = SelectScenes(opt);
+  const bool whole_dataset = fs::is_directory(opt.input) && opt.scenes.empty();
 
-  CheckWritableBeforeWork(scenes, is_dataset ? opt.input : std::string());
+  if (in_place) {
+    CheckWritableBeforeWork(scenes, whole_dataset ? opt.input : std::string());
+  } else {
+    std::error_code ec;
+    if (fs::exists(opt.out_dir, ec) && !fs::is_directory(opt.out_dir, ec)) {
+      throw InputError(opt.out_dir + ": --out must be a folder for the sidecar label files");
+    }
+    fs::create_directories(opt.out_dir, ec);
+    if (ec) throw InputError(opt.out_dir + ": cannot create the label folder: " + ec.message());
+    CheckWritableBeforeWork({(fs::path(opt.out_dir) / "x").string()}, "");
+  }
+  // In place, annotate holds the dataset's writers lock exclusively: no gen run writes the
+  // scenes while they are re-labelled, and no second annotate re-labels them at once.
+  std::unique_ptr<DatasetLock> lock;
+  if (in_place && !folder.empty()) {
+    lock = std::make_unique<DatasetLock>(folder);
+    if (!lock->TryLock(DatasetLock::kWriters, true)) {
+      throw InputError(folder +
+                       ": another bingrasp run (gen or annotate) is writing this dataset (its "
+                       ".bingrasp.lock is held); wait for it to finish");
+    }
+  }
+  if (in_place) CheckFreeSpace(scenes);
 
+  // 1. Every scene file opens, validates and finds its meshes before any file is changed.
   RaycastDevice device;
   std::map<std::string, std::unique_ptr<LoadedLibrary>> libraries;
-  Tally tally;
-  long long views = 0;
-  ProgressLine progress("annotate", static_cast<long long>(scenes.size()));
-  for (size_t k = 0; k < scenes.size(); ++k) {
-    const std::string& path = scenes[k];
-    SceneRecord scene = ReadScene(path);
-    RefuseCaptureScene(scene, path);
-    const std::string manifest_path = ResolveManifestPath(scene, path, opt.objects_path);
-    auto& loaded = libraries[manifest_path];
+  std::vector<SceneJob> work;
+  for (const std::string& path : scenes) {
+    SceneReadOptions meta;
+    meta.images = false;
+    const SceneRecord scene = ReadScene(path, meta);
+    if (scene.objects.empty() && scene.generator_version.rfind("bingrasp-reproject", 0) == 0) {
+      RefuseCaptureScene(scene, path);
+    }
+    SceneJob job;
+    job.path = path;
+    job.index = scene.scene_index;
+    job.manifest_path = ResolveManifestPath(scene, path, opt.objects_path);
+    auto& loaded = libraries[job.manifest_path];
     if (!loaded) {
       loaded = std::make_unique<LoadedLibrary>();
       try {
-        loaded->library = LoadAssets(LoadManifest(manifest_path), jobs);
+        loaded->library = LoadAssets(LoadManifest(job.manifest_path), jobs);
       } catch (const InputError& e) {
-        libraries.erase(manifest_path);
-        throw InputError(path + ": its object manifest " + manifest_path + " (the scene's " +
+        libraries.erase(job.manifest_path);
+        throw InputError(path + ": its object manifest " + job.manifest_path + " (the scene's " +
                          "'manifest' attribute) cannot be used: " + e.what());
       }
       loaded->meshes = std::make_unique<RaycastAssets>(BuildRaycastAssets(device, loaded->library));
     }
-    const std::vector<int> asset_of_object = MatchObjects(scene, loaded->library, path);
-    const AnnotateOptions options = OptionsOfScene(scene, path, annotate_sets);
+    job.asset_of_object = MatchObjects(scene, loaded->library, path);
+    job.options = OptionsOfScene(scene, path, annotate_sets);
+    job.target = in_place ? path : (fs::path(opt.out_dir) / SidecarFileName(job.index)).string();
+    work.push_back(std::move(job));
+  }
+
+  // 2. Label each scene into a temporary file; 3. rename them all into place. A failure
+  // before the renames leaves every file as it was.
+  PendingFiles pending;
+  Tally tally;
+  long long views = 0;
+  ProgressLine progress("annotate", static_cast<long long>(work.size()));
+  for (size_t k = 0; k < work.size(); ++k) {
+    const SceneJob& job = work[k];
+    SceneRecord scene = ReadScene(job.path);
+    RefuseCaptureScene(scene, job.path);
+    const LoadedLibrary& loaded = *libraries.at(job.manifest_path);
     const std::unique_ptr<SceneGeometry> geometry =
-        BuildSceneGeometry(device, loaded->library, *loaded->meshes, scene, asset_of_object);
-    AnnotateScene(*geometry, gripper, options, jobs, &scene);
-    scene.config_yaml = WithAnnotateSection(scene.config_yaml, options);
-    RewriteSceneLabels(path, scene);
+        BuildSceneGeometry(device, loaded.library, *loaded.meshes, scene, job.asset_of_object);
+    AnnotateScene(*geometry, gripper, job.options, jobs, &scene);
+    scene.config_yaml = WithAnnotateSection(scene.config_yaml, job.options);
+    const std::string tmp = TemporaryPathFor(job.target);
+    pending.Add(tmp, job.target);
+    if (in_place) {
+      RewriteSceneLabels(job.path, scene, {}, tmp);
+    } else {
+      WriteSidecarLabels(tmp, scene);
+    }
     for (size_t v = 0; v < scene.views.size(); ++v) {
       const ViewRecord& view = scene.views[v];
       tally.Add(view);
       ++views;
       if (opt.preview && view.labels_u8.count("suction") && !view.rgb.empty()) {
-        WritePngOverlay(PreviewPath(path, v), view.rgb, view.labels_u8.at("suction"));
+        WritePngOverlay(PreviewPath(job.target, v), view.rgb, view.labels_u8.at("suction"));
       }
     }
     progress.Update(static_cast<long long>(k + 1));
   }
+  pending.Commit();
   progress.Finish();
   // dataset.json records the gripper of its scenes' labels: the new one when every scene was
   // re-labelled, none when one file of it now has other labels than the rest.
-  if (!dataset.empty()) {
+  if (in_place && !dataset.empty()) {
+    if (lock) lock->Lock(DatasetLock::kManifest, true);
+    ScopedSlot hold_manifest(lock.get(), DatasetLock::kManifest);
     DatasetManifest manifest = ReadDatasetManifest(dataset);
     ConfigWriter writer;
     gripper.Write(&writer);
-    const bool all = is_dataset || ResolveScenePaths(dataset).size() == scenes.size();
+    const bool all = whole_dataset || ResolveScenePaths(dataset).size() == scenes.size();
     if (all || manifest.gripper_yaml == writer.Text()) {
       manifest.gripper_yaml = writer.Text();
     } else {
@@ -319,8 +470,9 @@ int Run(const Options& opt) {
     }
     WriteDatasetManifest(dataset, manifest);
   }
-  std::printf("bingrasp-annotate: %zu scenes, %lld views with gripper '%s' (%s)\n", scenes.size(),
-              views, gripper.name.c_str(), gripper_path.c_str());
+  std::printf("bingrasp-annotate: %zu scenes, %lld views with gripper '%s' (%s)%s\n", work.size(),
+              views, gripper.name.c_str(), gripper_path.c_str(),
+              in_place ? "" : (", sidecar labels in " + opt.out_dir).c_str());
   std::printf(
       "suction: %lld object pixels, success %.2f%% (avoidance mode %.2f%%), "
       "seal holds %.2f%%, wrench holds %.2f%%\n",
@@ -353,6 +505,14 @@ int main(int argc, char** argv) {
   app.add_option(
       "--stride", stride,
       "label every N-th pixel (default: the scene config's, 1); = --set annotate.stride=N");
+  app.add_option("--out", opt.out_dir,
+                 "write the labels as sidecar files LABELDIR/scene_XXXXXX.labels.h5 (labels/, "
+                 "scores/, the gripper and options) instead of re-writing the scene files; "
+                 "e.g. DIR/labels/NAME, which inspect and the Python loader find by NAME");
+  app.add_option("--scenes", opt.scenes, "only the scenes with index in A:B (half-open), or 0:N");
+  app.add_flag("--partial", opt.partial,
+               "label a dataset that is not complete (no dataset.json, or scenes missing): "
+               "only the scene files present now");
   app.add_flag("--preview", opt.preview,
                "write <scene>_viewNN_suction.png overlays (success green, failure red)");
   app.footer(

@@ -277,6 +277,27 @@ struct ClassCounts {
 
 }  // namespace
 
+std::string DatasetIncompleteReason(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::is_regular_file(fs::path(dir) / "dataset.json", ec)) {
+    return "has no dataset.json: a bingrasp-gen run is still writing it, or died (finish it "
+           "with bingrasp-gen --resume, or record what is there with bingrasp-dataset merge)";
+  }
+  const ojson extra = ParseExtra(ReadDatasetManifest(dir));
+  if (!extra.contains("complete") || extra["complete"] != false) return "";
+  std::string missing;
+  int shown = 0;
+  for (const auto& i : extra.value("missing_scenes", ojson::array())) {
+    if (shown++ == 8) {
+      missing += ", ...";
+      break;
+    }
+    missing += (missing.empty() ? "" : ", ") + i.dump();
+  }
+  return "is not complete (its dataset.json says complete: false; missing scenes " + missing +
+         "): finish it with bingrasp-gen --resume";
+}
+
 MergeReport MergeDataset(const std::string& dir, const MergeOptions& options) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw InputError(dir + ": no such dataset folder");

@@ -45,6 +45,10 @@ struct RunProvenance {
 // the run's planned range in DIR/dataset.json (writing a first, incomplete one if absent).
 void JoinDataset(const std::string& dataset_dir, const RunProvenance& run);
 
+// "" when DIR holds a finished dataset (a dataset.json that says complete: true); else why
+// not, in words for an error message ("has no dataset.json: ...", "... missing scenes 3, 7").
+std::string DatasetIncompleteReason(const std::string& dataset_dir);
+
 struct MergeOptions {
   bool class_fractions = true;  // read the label images for class fractions (slower)
 };

@@ -355,11 +355,21 @@ void CheckOptions(const SceneWriteOptions& options) {
   }
 }
 
-std::vector<ImageJob> CollectImages(const SceneRecord& scene) {
+// What a file holds: a whole scene, or (a sidecar) only the views' labels and scores.
+enum class FileKind { kScene, kSidecar };
+
+std::vector<ImageJob> CollectImages(const SceneRecord& scene, FileKind kind) {
   std::vector<ImageJob> jobs;
   for (size_t i = 0; i < scene.views.size(); ++i) {
     const ViewRecord& v = scene.views[i];
     const std::string g = "/views/" + ViewName(i);
+    if (kind == FileKind::kSidecar) {
+      for (const auto& [name, r] : v.labels_u8) AddImage(&jobs, g + "/labels", name, r, Elem::kU8);
+      for (const auto& [name, r] : v.labels_u16)
+        AddImage(&jobs, g + "/labels", name, r, Elem::kU16);
+      for (const auto& [name, r] : v.scores) AddImage(&jobs, g + "/scores", name, r, Elem::kF16);
+      continue;
+    }
     AddImage(&jobs, g, "rgb", v.rgb, Elem::kU8);
     AddImage(&jobs, g, "depth", v.depth, Elem::kF32);
     AddImage(&jobs, g, "depth_gt", v.depth_gt, Elem::kF32);
@@ -382,7 +392,7 @@ void CompressAll(std::vector<ImageJob>* jobs, const SceneWriteOptions& options) 
 
 // Writes everything into an open file (caller holds HdfMutex).
 void WriteContents(hid_t file, const SceneRecord& scene, const std::vector<ImageJob>& jobs,
-                   int level) {
+                   int level, FileKind kind) {
   Writer w(file);
   Hid root(H5Gopen2(file, "/", H5P_DEFAULT));
   w.AttrScalar<int32_t>(root.get(), "format_version", H5T_STD_I32LE, H5T_NATIVE_INT32,
@@ -397,7 +407,7 @@ void WriteContents(hid_t file, const SceneRecord& scene, const std::vector<Image
   if (!scene.manifest_sha256.empty())
     w.AttrString(root.get(), "manifest_sha256", scene.manifest_sha256);
 
-  {
+  if (kind == FileKind::kScene) {
     Hid g = w.Group("/objects");
     const size_t n = scene.objects.size();
     std::vector<std::string> names, paths, shas;
@@ -432,7 +442,7 @@ void WriteContents(hid_t file, const SceneRecord& scene, const std::vector<Image
     w.AttrScalar<int32_t>(g.get(), "spawned_objects", H5T_STD_I32LE, H5T_NATIVE_INT32,
                           p.spawned_objects);
   }
-  {
+  if (kind == FileKind::kScene) {
     Hid g = w.Group("/bin");
     const auto& b = scene.bin;
     w.Numeric(g.get(), "inner_size", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {3}, b.inner_size_m.data());
@@ -449,15 +459,17 @@ void WriteContents(hid_t file, const SceneRecord& scene, const std::vector<Image
     Hid g = w.Group(gname);
     w.AttrScalar<int32_t>(g.get(), "width", H5T_STD_I32LE, H5T_NATIVE_INT32, v.intrinsics.width);
     w.AttrScalar<int32_t>(g.get(), "height", H5T_STD_I32LE, H5T_NATIVE_INT32, v.intrinsics.height);
-    std::vector<double> K(9);
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) K[3 * r + c] = v.intrinsics.K(r, c);
+    if (kind == FileKind::kScene) {
+      std::vector<double> K(9);
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) K[3 * r + c] = v.intrinsics.K(r, c);
+      }
+      w.Numeric(g.get(), "K", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {3, 3}, K.data());
+      w.Numeric(g.get(), "distortion", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {5},
+                v.intrinsics.distortion.data());
+      const auto m = RowMajor(v.world_from_cam);
+      w.Numeric(g.get(), "world_from_cam", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {4, 4}, m.data());
     }
-    w.Numeric(g.get(), "K", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {3, 3}, K.data());
-    w.Numeric(g.get(), "distortion", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {5},
-              v.intrinsics.distortion.data());
-    const auto m = RowMajor(v.world_from_cam);
-    w.Numeric(g.get(), "world_from_cam", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {4, 4}, m.data());
     bool made_labels = false, made_scores = false;
     while (next_job < jobs.size() && jobs[next_job].group.compare(0, gname.size(), gname) == 0 &&
            (jobs[next_job].group.size() == gname.size() ||
@@ -511,7 +523,7 @@ void WriteBytesToFile(const std::string& tmp, const std::string& path,
 // with plain calls: HDF5 itself never meets a full disk, so no half-closed HDF5 file is left
 // for the library's exit handler to trip over, and a failed write leaves no temporary file.
 std::vector<uint8_t> BuildFileImage(const SceneRecord& scene, const std::vector<ImageJob>& jobs,
-                                    int level, const std::string& path) {
+                                    int level, const std::string& path, FileKind kind) {
   size_t estimate = 1 << 20;
   for (const ImageJob& job : jobs) estimate += job.chunk.size() + 4096;
   Hid fapl(H5Pcreate(H5P_FILE_ACCESS));
@@ -520,7 +532,7 @@ std::vector<uint8_t> BuildFileImage(const SceneRecord& scene, const std::vector<
   H5Pset_obj_track_times(fcpl.get(), false);
   Hid file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()));
   if (!file.valid()) throw WorkError(path + ": cannot create the scene file in memory");
-  WriteContents(file.get(), scene, jobs, level);
+  WriteContents(file.get(), scene, jobs, level, kind);
   if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) throw WorkError(path + ": HDF5 flush failed");
   const ssize_t size = H5Fget_file_image(file.get(), nullptr, 0);
   if (size <= 0) throw WorkError(path + ": cannot take the HDF5 file image");
@@ -532,9 +544,9 @@ std::vector<uint8_t> BuildFileImage(const SceneRecord& scene, const std::vector<
 }
 
 void WriteSceneImpl(const std::string& path, const SceneRecord& scene,
-                    const SceneWriteOptions& options) {
+                    const SceneWriteOptions& options, FileKind kind) {
   CheckOptions(options);
-  std::vector<ImageJob> jobs = CollectImages(scene);
+  std::vector<ImageJob> jobs = CollectImages(scene, kind);
   CompressAll(&jobs, options);  // outside the HDF5 lock: this is the slow part
 
   std::vector<uint8_t> bytes;
@@ -542,7 +554,7 @@ void WriteSceneImpl(const std::string& path, const SceneRecord& scene,
     std::lock_guard<std::mutex> lock(HdfMutex());
     SilenceHdf5();
     try {
-      bytes = BuildFileImage(scene, jobs, options.deflate_level, path);
+      bytes = BuildFileImage(scene, jobs, options.deflate_level, path, kind);
     } catch (const std::exception& e) {
       const std::string what = e.what();
       if (what.rfind(path, 0) == 0) throw;
@@ -902,7 +914,12 @@ SceneRecord ReadSceneLocked(const std::string& path, const SceneReadOptions& opt
 
 void WriteScene(const std::string& path, const SceneRecord& scene,
                 const SceneWriteOptions& options) {
-  WriteSceneImpl(path, scene, options);
+  WriteSceneImpl(path, scene, options, FileKind::kScene);
+}
+
+void WriteSidecarLabels(const std::string& path, const SceneRecord& scene,
+                        const SceneWriteOptions& options) {
+  WriteSceneImpl(path, scene, options, FileKind::kSidecar);
 }
 
 SceneRecord ReadScene(const std::string& path, const SceneReadOptions& options) {
@@ -939,7 +956,7 @@ void ReadSidecarLabels(const std::string& path, SceneRecord* scene) {
 }
 
 void RewriteSceneLabels(const std::string& path, const SceneRecord& scene,
-                        const SceneWriteOptions& options) {
+                        const SceneWriteOptions& options, const std::string& out_path) {
   // Read everything, swap in the new labels and write a fresh file: the result is
   // byte-identical to writing the whole record at once, and HDF5 leaves no freed space.
   SceneRecord full = ReadScene(path);
@@ -954,7 +971,7 @@ void RewriteSceneLabels(const std::string& path, const SceneRecord& scene,
     full.views[i].labels_attrs = scene.views[i].labels_attrs;
   }
   full.config_yaml = scene.config_yaml;  // its annotate: section says how the labels were made
-  WriteScene(path, full, options);
+  WriteScene(out_path.empty() ? path : out_path, full, options);
 }
 
 }  // namespace bingrasp

@@ -37,12 +37,20 @@ SceneRecord ReadScene(const std::string& path, const SceneReadOptions& options =
 // missing, not HDF5, or its views or image sizes do not match the scene's.
 void ReadSidecarLabels(const std::string& path, SceneRecord* scene);
 
-// Replaces the labels/ and scores/ groups of every view in an existing scene file with the
-// given ones (views[i] of `scene`, with their labels/ attributes) and the root `config`
-// with scene.config_yaml, atomically (copy to temporary, rewrite, rename). Used by
-// bingrasp-annotate to re-label without re-rendering.
-void RewriteSceneLabels(const std::string& path, const SceneRecord& scene,
+// Writes the labels/ and scores/ of every view of `scene` (with their labels/ attributes:
+// the gripper and annotate options that made them) as a sidecar label file, atomically.
+// Its root carries the scene's format_version, generator_version, git_sha, seed,
+// scene_index and config (whose annotate: section says how the labels were made).
+void WriteSidecarLabels(const std::string& path, const SceneRecord& scene,
                         const SceneWriteOptions& options = {});
+
+// Writes the scene file at `path` with the labels/ and scores/ groups of every view
+// replaced by the given ones (views[i] of `scene`, with their labels/ attributes) and the
+// root `config` by scene.config_yaml, to `out_path` ("" = `path` itself), atomically.
+// bingrasp-annotate writes every re-labelled file to a temporary this way first and renames
+// them all once every scene is done.
+void RewriteSceneLabels(const std::string& path, const SceneRecord& scene,
+                        const SceneWriteOptions& options = {}, const std::string& out_path = "");
 
 // IEEE binary16 conversions used for normals and scores (round to nearest even).
 uint16_t FloatToHalf(float value);

@@ -7,23 +7,9 @@ set -euo pipefail
 
 bin=${1:?usage: bash tests/batch_test.sh BIN_DIR}
 bin=$(cd "$bin" && pwd)
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/bingrasp-batch-test.XXXXXX")
-trap 'rm -rf "$tmp"' EXIT
-passed=0
-failed=0
-out=""
-pass() { passed=$((passed + 1)); echo "ok   $1"; }
-fail() { failed=$((failed + 1)); echo "FAIL $1"; [ -n "${2:-}" ] && echo "$2" | sed 's/^/     | /' | head -20; }
-expect_exit() {
-  local want=$1 name=$2 rc=0
-  shift 2
-  out=$("$@" 2>&1) || rc=$?
-  if [ "$rc" -eq "$want" ]; then pass "$name (exit $rc)"; else fail "$name: exit $rc, expected $want" "$out"; fi
-}
-expect_in() {
-  if grep -qF -- "$1" <<<"$out"; then pass "$2"; else fail "$2: output lacks '$1'" "$out"; fi
-}
-# same_scenes NAME DIR_A DIR_B: both hold the same scene files, byte for byte.
+repo_root=$(pwd)
+TEST_NAME=batch-test
+source "$(dirname "$0")/lib.sh"
 same_scenes() {
   local a b diffs
   a=$(cd "$2/scenes" && ls scene_*.h5 2>/dev/null | tr '\n' ' ')
@@ -153,5 +139,41 @@ expect_exit 2 "--scenes with a reversed range" gen --out "$tmp/bad" --scenes 5:2
 expect_exit 2 "--shard out of range" gen --out "$tmp/bad" --shard 4/4
 expect_exit 2 "--scenes not a number" gen --out "$tmp/bad" --scenes x
 
-echo "batch_test: $passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+# Re-labelling at scale: sidecar label sets (scene files untouched), by range, equal to an
+# in-place re-label; inspect and the Python loader read them.
+ann() { "$bin/bingrasp-annotate" "$@"; }
+cup15="$repo_root/samples/gripper-15mm-cup.yaml"
+cp -r "$ref" "$tmp/inplace"
+expect_exit 0 "annotate in place with the 15 mm cup" ann "$tmp/inplace" --gripper "$cup15" --jobs 2
+scene_sums=$(cd "$ref/scenes" && sha256sum scene_*.h5)
+expect_exit 0 "annotate --out, scenes 0:3" ann "$ref" --out "$ref/labels/cup15" --scenes 0:3 --gripper "$cup15" --jobs 2
+expect_in "3 scenes" "the first run labels 3 scenes"
+expect_exit 0 "annotate --out, scenes 3:6 into the same label set" ann "$ref" --out "$ref/labels/cup15" --scenes 3:6 --gripper "$cup15" --jobs 2
+if [ "$scene_sums" = "$(cd "$ref/scenes" && sha256sum scene_*.h5)" ]; then pass "sidecar runs leave the scene files untouched"; else fail "annotate --out changed scene files"; fi
+n=$(ls "$ref/labels/cup15" | grep -c '^scene_[0-9]\{6\}\.labels\.h5$' || true)
+if [ "$n" -eq 6 ]; then pass "six sidecar files"; else fail "expected 6 sidecars, found $n" "$(ls "$ref/labels/cup15")"; fi
+side_kb=$(du -ck "$ref/labels/cup15"/*.h5 | tail -n 1 | cut -f1)
+scene_kb=$(du -ck "$ref/scenes"/*.h5 | tail -n 1 | cut -f1)
+if [ "$side_kb" -lt "$scene_kb" ]; then pass "a label set costs its labels ($side_kb KiB vs $scene_kb KiB of scenes)"; else fail "sidecars as big as the scenes ($side_kb vs $scene_kb KiB)"; fi
+if out=$(PYTHONPATH="$repo_root/python" /usr/bin/python3 - "$ref" "$tmp/inplace" 2>&1 <<'PY'
+import sys, numpy as np, bingrasp
+side = bingrasp.Dataset(sys.argv[1], labels="cup15")
+inplace = bingrasp.Dataset(sys.argv[2])
+default = bingrasp.Dataset(sys.argv[1])
+assert "cup15" in default.label_sets(), default.label_sets()
+changed = 0
+for a, b, c in zip(side.views, inplace.views, default.views):
+    la, lb, lc = a.labels, b.labels, c.labels
+    assert sorted(la) == sorted(lb), (sorted(la), sorted(lb))
+    for k in la:
+        assert np.array_equal(la[k], lb[k]), k + ": sidecar label differs from the in-place one"
+    changed += int((la["suction"] != lc["suction"]).sum())
+assert changed > 0, "the 15 mm cup label set equals the default labels"
+print(len(side.views), "views equal to in place;", changed, "suction pixels differ from default")
+PY
+); then pass "Python: sidecar labels == in-place labels ($out)"; else fail "Python reading the sidecar label set" "$out"; fi
+expect_exit 0 "inspect --preview with the sidecar label set" "$bin/bingrasp-inspect" "$ref" --preview "$tmp/prev" --labels "$ref/labels/cup15"
+expect_exit 2 "annotate --out on a scene range with no scenes" ann "$ref" --out "$tmp/x" --scenes 50:60 --gripper "$cup15"
+expect_in "no scene files in --scenes 50:60" "the empty range is named"
+
+finish

@@ -9,43 +9,8 @@ set -euo pipefail
 bin=${1:?usage: bash tests/cli_test.sh BIN_DIR}
 bin=$(cd "$bin" && pwd)
 repo=$(pwd)
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/bingrasp-cli-test.XXXXXX")
-trap 'rm -rf "$tmp"' EXIT
-passed=0
-failed=0
-out=""
-
-pass() { passed=$((passed + 1)); echo "ok   $1"; }
-fail() { failed=$((failed + 1)); echo "FAIL $1"; [ -n "${2:-}" ] && echo "$2" | sed 's/^/     | /' | head -20; }
-
-# expect_exit CODE NAME CMD...: runs CMD, stdout+stderr into $out; passes if it exits CODE.
-expect_exit() {
-  local want=$1 name=$2 rc=0
-  shift 2
-  out=$("$@" 2>&1) || rc=$?
-  if [ "$rc" -eq "$want" ]; then pass "$name (exit $rc)"; else fail "$name: exit $rc, expected $want" "$out"; fi
-}
-
-# expect_in TEXT NAME: passes if the last command's output contains TEXT.
-expect_in() {
-  if grep -qF -- "$1" <<<"$out"; then pass "$2"; else fail "$2: output lacks '$1'" "$out"; fi
-}
-
-# python_h5py NAME: true if /usr/bin/python3 has h5py and numpy. Otherwise the check NAME
-# fails (scripts/setup-deps installs them), unless BINGRASP_ALLOW_NO_H5PY=1 says to skip it:
-# a check that cannot run must never disappear without a trace.
-python_h5py() {
-  if [ -x /usr/bin/python3 ] && /usr/bin/python3 -c 'import h5py, numpy' 2>/dev/null; then
-    return 0
-  fi
-  if [ "${BINGRASP_ALLOW_NO_H5PY:-0}" = 1 ]; then
-    echo "skip $1: /usr/bin/python3 with h5py and numpy not installed"
-  else
-    fail "$1: /usr/bin/python3 lacks h5py/numpy (scripts/setup-deps; BINGRASP_ALLOW_NO_H5PY=1 skips)"
-  fi
-  return 1
-}
-
+TEST_NAME=cli-test
+source "$(dirname "$0")/lib.sh"
 # ---------------------------------------------------------------- bingrasp-inspect (formats)
 test_inspect() {
   local inspect="$bin/bingrasp-inspect" samples="$bin/bingrasp-make-samples"
@@ -299,10 +264,10 @@ PY
   expect_exit 0 "annotate without --gripper re-labels one scene of the 15 mm dataset" \
     "$ann" "$tmp/gen/cup15/scenes/scene_000000.h5"
   expect_in "rec-gripper-15mm-cup" "it reuses the recorded gripper, not the default"
-  mkdir -p "$tmp/gen/loose" && cp "$scene" "$tmp/gen/loose/"
-  expect_exit 2 "annotate of a loose scene file without --gripper" \
-    "$ann" "$tmp/gen/loose/scene_000000.h5"
-  expect_in "--gripper" "the message asks for --gripper"
+  mkdir -p "$tmp/gen/loose" && cp "$tmp/gen/cup15/scenes/scene_000000.h5" "$tmp/gen/loose/"
+  expect_exit 0 "annotate of a loose scene file without --gripper" \
+    "$ann" "$tmp/gen/loose/scene_000000.h5" --objects "$repo/samples/objects.yaml"
+  expect_in "rec-gripper-15mm-cup" "a loose file is re-labelled with the gripper its labels record"
 
   sed 's/views: 2/viewz: 2/' "$cfg" >"$tmp/gen/typo.yaml"
   expect_exit 2 "gen with a typo in the config" "$gen" --config "$tmp/gen/typo.yaml" --out "$tmp/gen/t"
@@ -369,7 +334,7 @@ test_options() {
   expect_exit 0 "annotate --stride 1 with the 15 mm cup" "$ann" "$tmp/opt/b" --stride 1 --gripper "$repo/samples/gripper-15mm-cup.yaml"
   expect_exit 0 "inspect the re-labelled scene" "$bin/bingrasp-inspect" "$tmp/opt/b/scenes/scene_000000.h5"
   expect_in "    stride: 1" "annotate --stride is recorded in the scene's config"
-  if python_h5py; then
+  if python_h5py "labels/ provenance attributes"; then
     if /usr/bin/python3 - "$tmp/opt/b/scenes/scene_000000.h5" <<'PY'
 import sys, hashlib, h5py
 f = h5py.File(sys.argv[1], "r")
@@ -398,5 +363,4 @@ test_reproject
 test_gen_annotate
 test_options
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+finish

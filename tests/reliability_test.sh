@@ -9,35 +9,15 @@ set -euo pipefail
 
 bin=${1:?usage: bash tests/reliability_test.sh BIN_DIR}
 bin=$(cd "$bin" && pwd)
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/bingrasp-reliability.XXXXXX")
-trap 'rm -rf "$tmp"' EXIT
+TEST_NAME=reliability
+source "$(dirname "$0")/lib.sh"
 chmod 755 "$tmp"  # the unprivileged cases below read from here
-passed=0
-failed=0
-out=""
-
-pass() { passed=$((passed + 1)); echo "ok   $1"; }
-fail() { failed=$((failed + 1)); echo "FAIL $1"; [ -n "${2:-}" ] && echo "$2" | sed 's/^/     | /' | head -20; }
-expect_exit() {
-  local want=$1 name=$2 rc=0
-  shift 2
-  out=$("$@" 2>&1) || rc=$?
-  if [ "$rc" -eq "$want" ]; then pass "$name (exit $rc)"; else fail "$name: exit $rc, expected $want" "$out"; fi
-}
-expect_in() { if grep -qF -- "$1" <<<"$out"; then pass "$2"; else fail "$2: output lacks '$1'" "$out"; fi; }
-expect_not_in() { if grep -qF -- "$1" <<<"$out"; then fail "$2: output has '$1'" "$out"; else pass "$2"; fi; }
-expect_no_temporaries() {
-  local left
-  left=$(find "$1" -name '*.tmp-*' -o -name '*.partial*' | head -5)
-  if [ -z "$left" ]; then pass "$2"; else fail "$2: temporary files left" "$left"; fi
-}
 # with_file_limit KB CMD...: CMD may write no file larger than KB kibibytes (writes past it
 # fail with EFBIG, as on a full disk).
 with_file_limit() { bash -c 'trap "" XFSZ; ulimit -f "$0"; exec "$@"' "$@"; }
 # as_nobody CMD...: runs CMD without root's bypass of file permissions (root only).
 as_nobody() { setpriv --reuid=65534 --regid=65534 --clear-groups -- "$@"; }
 can_drop_root() { [ "$(id -u)" -eq 0 ] && command -v setpriv >/dev/null && as_nobody true 2>/dev/null; }
-python_h5py() { [ -x /usr/bin/python3 ] && /usr/bin/python3 -c 'import h5py, numpy' 2>/dev/null; }
 # h5edit FILE PYTHON: runs PYTHON with f = the open scene file (h5py, read-write).
 h5edit() { /usr/bin/python3 -c "import h5py, numpy as np
 with h5py.File('$1', 'r+') as f:
@@ -83,10 +63,7 @@ test_full_disk() {
 
 # ------------------------------------------------------ damaged scene files (items 4, 9)
 test_damaged_scenes() {
-  if ! python_h5py; then
-    echo "skip damaged-scene cases: python3-h5py missing (scripts/setup-deps installs it)"
-    return
-  fi
+  python_h5py "damaged-scene cases" || return 0
   local s="$tmp/nan_k.h5"
   cp "$scene" "$s"
   h5edit "$s" "f['/views/000/K'][0, 0] = np.nan"
@@ -208,9 +185,81 @@ test_meshes_and_images() {
   expect_in "is not a folder" "--out FILE says it is a file"
 }
 
+# ------------------------------------------- annotate on unfinished or damaged datasets (6, 7)
+# sums DIR: sha256 of every file a re-label could change (scenes, dataset.json).
+sums() { (cd "$1" && sha256sum dataset.json scenes/*.h5 2>/dev/null); }
+test_relabel_safety() {
+  python_h5py "relabel-safety cases" || return 0
+  local three="$tmp/three" before
+  expect_exit 0 "gen makes a three-scene dataset" "$gen" --config tests/gen-small.yaml --out "$three" --scenes 3 --jobs 2
+  # 6. A dataset gen is still writing: its writers lock is held (as gen holds it: a shared
+  # record lock on byte 0 of .bingrasp.lock, which conflicts with annotate's exclusive one).
+  cp -r "$three" "$tmp/writing"
+  /usr/bin/python3 -c "
+import fcntl, os, sys, time
+f = open(sys.argv[1] + '/.bingrasp.lock', 'a+')
+fcntl.lockf(f, fcntl.LOCK_SH, 1, 0)
+open(sys.argv[1] + '/.held', 'w').close()
+time.sleep(30)" "$tmp/writing" &
+  local holder=$!
+  for _ in $(seq 100); do [ -e "$tmp/writing/.held" ] && break; sleep 0.1; done
+  before=$(sums "$tmp/writing")
+  expect_exit 2 "annotate refuses a dataset gen is writing" "$ann" "$tmp/writing" --jobs 2
+  expect_in "is writing this dataset" "it says another run is writing it"
+  expect_exit 2 "annotate of one scene of it is refused too" "$ann" "$tmp/writing/scenes/scene_000001.h5" --jobs 2
+  if [ "$before" = "$(sums "$tmp/writing")" ]; then pass "the dataset being written is unchanged"; else fail "annotate changed a dataset being written"; fi
+  kill "$holder" 2>/dev/null || true
+  wait "$holder" 2>/dev/null || true
+  # ... or whose run died before its dataset.json: refused unless --partial.
+  cp -r "$three" "$tmp/unfinished"
+  rm "$tmp/unfinished/dataset.json"
+  expect_exit 2 "annotate refuses a dataset without dataset.json" "$ann" "$tmp/unfinished" --jobs 2
+  expect_in "--partial" "it names --partial"
+  expect_exit 0 "annotate --partial labels the scene files present" "$ann" "$tmp/unfinished" --partial --jobs 2
+  expect_in "3 scenes" "all three scenes labelled"
+  cp -r "$three" "$tmp/incomplete"
+  /usr/bin/python3 -c "
+import json, sys
+p = sys.argv[1] + '/dataset.json'; d = json.load(open(p))
+d['complete'] = False; d['missing_scenes'] = [3]
+json.dump(d, open(p, 'w'))" "$tmp/incomplete"
+  expect_exit 2 "annotate refuses a dataset.json that says complete: false" "$ann" "$tmp/incomplete" --jobs 2
+  expect_in "missing scenes 3" "it names the missing scene"
+
+  # 7. One damaged scene: nothing is re-labelled, dataset.json keeps its gripper.
+  cp -r "$three" "$tmp/bad_meta"
+  h5edit "$tmp/bad_meta/scenes/scene_000002.h5" "f['/views/001/world_from_cam'][0, 3] = np.nan"
+  before=$(sums "$tmp/bad_meta")
+  expect_exit 2 "annotate of a dataset with a damaged third scene" "$ann" "$tmp/bad_meta" --gripper samples/gripper-15mm-cup.yaml --jobs 2
+  expect_in "scene_000002.h5" "the damaged scene is named"
+  if [ "$before" = "$(sums "$tmp/bad_meta")" ]; then pass "no scene re-labelled before the damaged one was found"; else fail "a damaged scene left the dataset half re-labelled"; fi
+  expect_no_temporaries "$tmp/bad_meta" "no temporary file left"
+  # Damage found only while labelling (a corrupt image chunk of the last scene): the scenes
+  # done before it are not replaced either.
+  cp -r "$three" "$tmp/bad_chunk"
+  /usr/bin/python3 -c "
+import h5py, sys
+p = sys.argv[1]
+with h5py.File(p, 'r') as f:
+    info = f['/views/001/depth_gt'].id.get_chunk_info(0)
+with open(p, 'r+b') as raw:
+    raw.seek(info.byte_offset + 16)
+    raw.write(b'\xff' * min(64, info.size - 16))" "$tmp/bad_chunk/scenes/scene_000002.h5"
+  before=$(sums "$tmp/bad_chunk")
+  expect_exit 2 "annotate of a dataset whose last scene has a corrupt chunk" "$ann" "$tmp/bad_chunk" --gripper samples/gripper-15mm-cup.yaml --jobs 2
+  expect_in "scene_000002.h5" "the corrupt scene is named"
+  if [ "$before" = "$(sums "$tmp/bad_chunk")" ]; then pass "all or nothing: scenes 0 and 1 keep their labels"; else fail "a corrupt chunk left the dataset half re-labelled"; fi
+  expect_no_temporaries "$tmp/bad_chunk" "no temporary file left after the failed re-label"
+  # Sidecar label sets: the scene files are never touched; a failed run leaves no sidecar.
+  before=$(sums "$tmp/bad_chunk")
+  expect_exit 2 "annotate --out on the corrupt dataset" "$ann" "$tmp/bad_chunk" --out "$tmp/bad_chunk/labels/cup15" --gripper samples/gripper-15mm-cup.yaml --jobs 2
+  if [ -z "$(ls -A "$tmp/bad_chunk/labels/cup15")" ]; then pass "a failed sidecar run leaves no sidecar"; else fail "a failed sidecar run left files" "$(ls "$tmp/bad_chunk/labels/cup15")"; fi
+  if [ "$before" = "$(sums "$tmp/bad_chunk")" ]; then pass "annotate --out never changes the scene files"; else fail "annotate --out changed scene files"; fi
+}
+
 test_full_disk
 test_damaged_scenes
+test_relabel_safety
 test_permissions
 test_meshes_and_images
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+finish
