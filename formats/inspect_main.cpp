@@ -575,6 +575,11 @@ int main(int argc, char** argv) {
                    "With --diff: write a diff PNG per differing view here (changed pixels "
                    "coloured by old -> new class)");
     app.add_flag("--verbose", dr.verbose, "With --diff: list equal maps too");
+    std::string verify;
+    app.add_option("--verify", verify,
+                   "Check a dataset folder is whole and its assets unchanged: the object "
+                   "manifest, gripper and every mesh against the sha256 that made it, every "
+                   "scene file listed present and decodable; exit 0 all match, 1 a problem");
     int rc = 0;
     if (!ParseArgs(app, argc, argv, &rc)) return rc;
     CheckSetPrefixes(common.sets, {}, "bingrasp-inspect reads no config keys");
@@ -590,6 +595,12 @@ int main(int argc, char** argv) {
       dr.b = diff[1];
       dr.json = opt.json;
       return RunDiff(dr);
+    }
+    if (!verify.empty()) {
+      if (!opt.path.empty() || !opt.mesh.empty() || !opt.manifest.empty() || !preview.empty()) {
+        throw InputError("--verify DIR takes no other path, --mesh, --manifest or --preview");
+      }
+      return RunVerify(verify, opt.json);
     }
     if (!labels.empty() && preview.empty()) throw InputError("--labels goes with --preview");
     if (!preview.empty()) {

@@ -5,10 +5,14 @@
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 
+#include "formats/cli.h"
 #include "formats/dataset.h"
 #include "formats/error.h"
 #include "formats/image_io.h"
+#include "formats/manifest.h"
+#include "formats/mesh.h"
 #include "formats/preview.h"
 #include "formats/scene_io.h"
 
@@ -216,6 +220,146 @@ int RunDiff(const DiffRequest& r) {
     std::cout << "\n";
   }
   return equal ? kExitOk : kExitWorkFailure;
+}
+
+namespace {
+
+struct VerifyReport {
+  bool json = false;
+  int problems = 0;
+  nlohmann::ordered_json findings = nlohmann::ordered_json::array();
+  void Add(bool ok, const std::string& what, const std::string& path, const std::string& detail) {
+    problems += !ok;
+    if (json) {
+      findings.push_back({{"ok", ok}, {"what", what}, {"path", path}, {"detail", detail}});
+    } else if (!ok) {
+      std::printf("PROBLEM %s %s: %s\n", what.c_str(), path.c_str(), detail.c_str());
+    } else {
+      std::printf("ok      %s %s%s%s\n", what.c_str(), path.c_str(), detail.empty() ? "" : ": ",
+                  detail.c_str());
+    }
+  }
+};
+
+// A file recorded with its sha256: present and unchanged?
+void VerifyFile(VerifyReport* report, const std::string& what, const std::string& path,
+                const std::string& recorded_sha256) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) {
+    report->Add(false, what, path, "missing");
+  } else if (recorded_sha256.empty()) {
+    report->Add(true, what, path, "present (no sha256 recorded)");
+  } else {
+    const std::string now = Sha256OfFile(path);
+    report->Add(now == recorded_sha256, what, path,
+                now == recorded_sha256
+                    ? "sha256 " + now.substr(0, 12) + " as recorded"
+                    : "changed: sha256 now " + now + ", recorded " + recorded_sha256);
+  }
+}
+
+}  // namespace
+
+int RunVerify(const std::string& dir, bool json) {
+  if (!fs::is_directory(dir)) throw InputError(dir + ": --verify takes a dataset folder");
+  const DatasetManifest m = ReadDatasetManifest(dir);
+  const nlohmann::json extra =
+      m.json_extra.empty() ? nlohmann::json::object() : nlohmann::json::parse(m.json_extra);
+  VerifyReport report;
+  report.json = json;
+  auto resolve = [&](const std::string& p) {
+    return fs::path(p).is_absolute() ? p : (fs::path(dir) / p).lexically_normal().string();
+  };
+
+  // The object manifest, and the meshes it names now.
+  std::map<std::string, std::string> mesh_of;  // object name -> mesh file now
+  std::string manifest_path;
+  if (m.objects_manifest.empty()) {
+    report.Add(false, "manifest", dir + "/dataset.json", "records no objects_manifest");
+  } else {
+    manifest_path = resolve(m.objects_manifest);
+    VerifyFile(&report, "manifest", manifest_path, extra.value("objects_manifest_sha256", ""));
+    try {
+      for (const ObjectSpec& o : LoadManifest(manifest_path).objects)
+        mesh_of[o.name] = o.mesh_abspath;
+    } catch (const InputError& e) {
+      if (fs::exists(manifest_path)) report.Add(false, "manifest", manifest_path, e.what());
+    }
+  }
+  if (extra.contains("gripper_file") && !extra["gripper_file"].get<std::string>().empty()) {
+    VerifyFile(&report, "gripper", resolve(extra["gripper_file"].get<std::string>()),
+               extra.value("gripper_file_sha256", ""));
+  }
+
+  // Every scene file listed: present, readable to the last image, made from this manifest;
+  // its objects' meshes unchanged. Scene files on disk that dataset.json does not list too.
+  std::map<std::string, std::pair<std::string, std::vector<int64_t>>> meshes;  // path -> sha
+  std::set<std::string> listed;
+  ProgressLine progress("verify", static_cast<long long>(m.scene_files.size()));
+  long long done = 0, views = 0;
+  for (const std::string& rel : m.scene_files) {
+    const std::string path = (fs::path(dir) / rel).string();
+    listed.insert(fs::path(path).lexically_normal().string());
+    progress.Update(++done);
+    SceneRecord scene;
+    try {
+      scene = ReadScene(path);
+    } catch (const InputError& e) {
+      report.Add(false, "scene", path, e.what());
+      continue;
+    }
+    views += static_cast<long long>(scene.views.size());
+    const std::string want = extra.value("objects_manifest_sha256", "");
+    if (!want.empty() && !scene.manifest_sha256.empty() && scene.manifest_sha256 != want) {
+      report.Add(false, "scene", path,
+                 "made from another object manifest (sha256 " + scene.manifest_sha256 +
+                     ", dataset.json records " + want + ")");
+    }
+    for (const SceneObject& o : scene.objects) {
+      const auto it = mesh_of.find(o.name);
+      if (it == mesh_of.end()) {
+        if (!mesh_of.empty())
+          report.Add(false, "object", path, "'" + o.name + "' is not in the manifest any more");
+        continue;
+      }
+      auto& entry = meshes[it->second];
+      if (entry.first.empty()) entry.first = o.mesh_sha256;
+      if (entry.first != o.mesh_sha256) {
+        report.Add(false, "mesh", it->second,
+                   "scenes recorded two different sha256 for '" + o.name + "'");
+      }
+      entry.second.push_back(scene.scene_index);
+    }
+  }
+  progress.Finish();
+  for (const auto& [path, entry] : meshes) VerifyFile(&report, "mesh", path, entry.first);
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(fs::path(dir) / "scenes", ec)) {
+    const std::string name = e.path().filename().string();
+    if (e.path().extension() != ".h5" || name.find(".tmp-") != std::string::npos) continue;
+    if (!listed.count(e.path().lexically_normal().string())) {
+      report.Add(false, "scene", e.path().string(),
+                 "on disk but not in dataset.json (run bingrasp-dataset merge)");
+    }
+  }
+  if (json) {
+    nlohmann::ordered_json out;
+    out["dataset"] = dir;
+    out["scenes"] = m.scene_files.size();
+    out["views"] = views;
+    out["meshes"] = meshes.size();
+    out["problems"] = report.problems;
+    out["findings"] = report.findings;
+    std::printf("%s\n", out.dump(2).c_str());
+  } else if (report.problems == 0) {
+    std::printf(
+        "verify: %s is whole: %zu scenes (%lld views) decode, %zu meshes, the manifest "
+        "and gripper are the ones that made it\n",
+        dir.c_str(), m.scene_files.size(), views, meshes.size());
+  } else {
+    std::printf("verify: %s: %d problem(s)\n", dir.c_str(), report.problems);
+  }
+  return report.problems == 0 ? kExitOk : kExitWorkFailure;
 }
 
 }  // namespace bingrasp

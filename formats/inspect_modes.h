@@ -24,4 +24,11 @@ struct DiffRequest {
 // equal within the tolerance, 1 when not; throws InputError when they cannot be paired.
 int RunDiff(const DiffRequest& request);
 
+// Checks that a dataset folder is whole and that the assets on disk are still the ones that
+// made it: dataset.json's object manifest and gripper file (sha256), every scene file listed
+// (present, opens, every image decodes, made from that manifest), and every object's mesh
+// (sha256 recorded in the scenes). Prints one line per finding (text or --json); returns 0
+// when everything matches, 1 when something is missing or changed.
+int RunVerify(const std::string& dataset_dir, bool json);
+
 }  // namespace bingrasp

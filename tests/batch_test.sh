@@ -176,4 +176,19 @@ expect_exit 0 "inspect --preview with the sidecar label set" "$bin/bingrasp-insp
 expect_exit 2 "annotate --out on a scene range with no scenes" ann "$ref" --out "$tmp/x" --scenes 50:60 --gripper "$cup15"
 expect_in "no scene files in --scenes 50:60" "the empty range is named"
 
+# inspect --verify: the assets on disk are still the ones that made the dataset.
+cp -r "$repo_root/samples" "$tmp/assets"
+expect_exit 0 "a 2-scene run from a copy of the samples" gen --out "$tmp/ver" --scenes 2 --objects "$tmp/assets/objects.yaml" --jobs 2
+expect_exit 0 "inspect --verify of the fresh dataset" "$bin/bingrasp-inspect" --verify "$tmp/ver"
+expect_in "is whole: 2 scenes" "verify says the dataset is whole"
+mesh=$(/usr/bin/python3 -c "import h5py; f=h5py.File('$tmp/ver/scenes/scene_000000.h5'); print(f['objects/mesh_path'][0].decode())")
+mesh_file=$(find "$tmp/assets/meshes" -name "$(basename "$mesh")" | head -n 1)
+printf '\n' >>"$mesh_file"
+expect_exit 1 "inspect --verify after a mesh changed" "$bin/bingrasp-inspect" --verify "$tmp/ver"
+expect_in "PROBLEM mesh $mesh_file: changed" "verify names the changed mesh"
+rm "$tmp/ver/scenes/scene_000001.h5"
+expect_exit 1 "inspect --verify after a scene file was deleted" "$bin/bingrasp-inspect" --verify "$tmp/ver" --json
+expect_in "scene_000001.h5" "verify names the missing scene file"
+expect_exit 2 "inspect --verify of a folder without dataset.json" "$bin/bingrasp-inspect" --verify "$tmp/assets"
+
 finish
