@@ -90,12 +90,32 @@ class CardExporter : public Exporter {
     md << "\n## Counts\n\n";
     md << "- " << source.size() << " scenes, " << views << " views, " << objects
        << " object instances (" << settled << " scenes settled in physics)\n";
-    md << "\n| object | material | instances |\n|---|---|---|\n";
-    for (const auto& [name, n] : instances) {
-      md << "| " << name << " | " << material_of[name] << " | " << n << " |\n";
+    std::map<std::string, const ObjectSpec*> spec_of;
+    std::string manifest_where;
+    const std::optional<Manifest> manifest = SourceManifest(source, first, &manifest_where);
+    if (manifest) {
+      for (const ObjectSpec& o : manifest->objects) spec_of[o.name] = &o;
     }
-    md << "\nLicences: the object manifest carries no licence field; check the licence of "
-          "each mesh listed in it before publishing.\n";
+    md << "\n| object | material | instances | licence | source |\n|---|---|---|---|---|\n";
+    int unlicensed = 0;
+    for (const auto& [name, n] : instances) {
+      const auto it = spec_of.find(name);
+      const ObjectSpec* spec = it == spec_of.end() ? nullptr : it->second;
+      const bool has = spec && !spec->licence.empty();
+      unlicensed += !has;
+      md << "| " << name << " | " << material_of[name] << " | " << n << " | "
+         << (has ? spec->licence : "**not given**") << " | "
+         << (spec && !spec->source.empty() ? spec->source : "") << " |\n";
+    }
+    if (!manifest) {
+      md << "\nLicences: the object manifest (" << manifest_where
+         << ") was not found; check the licence of each mesh before publishing.\n";
+    } else if (unlicensed > 0) {
+      md << "\nLicences: " << unlicensed << " object(s) have no `licence:` in the manifest; "
+         << "check their meshes' licences before publishing.\n";
+    } else {
+      md << "\nLicences: from the object manifest's `licence:` keys.\n";
+    }
     md << "\n## Class balance (share of all pixels)\n\n| map | class | share |\n|---|---|---|\n";
     for (const auto& [key, n] : pixels) {
       const std::string map = key.substr(0, key.find('/'));

@@ -61,12 +61,9 @@ std::vector<std::pair<std::string, MaterialClass>> CategoriesOf(const ExportSour
                                                                 const SceneRecord& first,
                                                                 std::vector<std::string>* notes) {
   std::vector<std::pair<std::string, MaterialClass>> cats;
-  const std::string given =
-      source.is_dataset() ? source.manifest().objects_manifest : first.manifest_path;
-  std::error_code ec;
-  for (const fs::path p : {fs::path(given), fs::path(source.root()) / given}) {
-    if (given.empty() || !fs::is_regular_file(p, ec)) continue;
-    for (const auto& o : LoadManifest(p.string()).objects) cats.emplace_back(o.name, o.material);
+  std::string given;
+  if (const auto manifest = SourceManifest(source, first, &given)) {
+    for (const auto& o : manifest->objects) cats.emplace_back(o.name, o.material);
     return cats;
   }
   notes->push_back("object manifest '" + given +

@@ -17,10 +17,12 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "formats/dataset.h"
+#include "formats/manifest.h"
 #include "formats/scene.h"
 
 namespace bingrasp {
@@ -121,6 +123,12 @@ std::string ViewStem(int64_t scene_index, size_t view);
 // Object mesh of a scene (mesh_path is relative to the manifest's folder), tried relative to
 // the scene's manifest path as given, to the dataset folder and to the current folder.
 // Throws InputError naming the mesh when no candidate exists.
+// The object manifest the source was made from (dataset.json's objects_manifest, relative
+// to the dataset folder, or the first scene's `manifest`), loaded; nullopt when it is not
+// found (then *where says what was looked for).
+std::optional<Manifest> SourceManifest(const ExportSource& source, const SceneRecord& first,
+                                       std::string* where);
+
 std::string ResolveObjectMesh(const ExportSource& source, const SceneRecord& scene,
                               const SceneObject& object);
 

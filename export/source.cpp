@@ -118,6 +118,19 @@ std::string ViewStem(int64_t scene_index, size_t view) {
   return buf;
 }
 
+std::optional<Manifest> SourceManifest(const ExportSource& source, const SceneRecord& first,
+                                       std::string* where) {
+  const std::string given =
+      source.is_dataset() ? source.manifest().objects_manifest : first.manifest_path;
+  *where = given;
+  std::error_code ec;
+  for (const fs::path p : {fs::path(given), fs::path(source.root()) / given}) {
+    if (given.empty() || !fs::is_regular_file(p, ec)) continue;
+    return LoadManifest(p.string());
+  }
+  return std::nullopt;
+}
+
 std::string ResolveObjectMesh(const ExportSource& source, const SceneRecord& scene,
                               const SceneObject& object) {
   std::vector<fs::path> folders;

@@ -50,6 +50,9 @@ inline int ResolveJobs(int jobs) { return ResolveThreads(jobs); }
 // "42s", "3m07s", "2h05m" ("?" for negative or absurd values).
 std::string FormatDuration(double seconds);
 
+// Resident set size of this process now, in MiB (/proc/self/statm; 0 where unavailable).
+double ResidentMiB();
+
 // A progress line on stderr, redrawn in place, shown only when stderr is a terminal.
 class ProgressLine {
  public:

@@ -39,8 +39,9 @@ void CheckKnownKeys(const ConfigMap& m, const std::set<std::string>& known) {
 }
 
 ObjectSpec ReadObject(const ConfigMap& m, const fs::path& folder) {
-  CheckKnownKeys(m, {"name", "mesh", "unit", "mass_kg", "density_kg_m3", "friction", "restitution",
-                     "material", "color_srgb", "texture", "weight", "collision"});
+  CheckKnownKeys(
+      m, {"name", "mesh", "unit", "mass_kg", "density_kg_m3", "friction", "restitution", "material",
+          "color_srgb", "texture", "weight", "collision", "licence", "source"});
   ObjectSpec spec;
   spec.line = m.line();
   spec.name = m.GetString("name");
@@ -118,6 +119,8 @@ ObjectSpec ReadObject(const ConfigMap& m, const fs::path& folder) {
   }
   m.Read("weight", &spec.weight);
   m.CheckPositive("weight", spec.weight);
+  if (m.Has("licence")) spec.licence = m.GetString("licence");
+  if (m.Has("source")) spec.source = m.GetString("source");
   if (m.Has("collision")) {
     const std::string c = m.GetString("collision");
     if (c == "auto") {

@@ -27,7 +27,9 @@ struct ObjectSpec {
   std::string texture_abspath;                // overrides the mesh's texture, "" none
   double weight = 1.0;                        // relative sampling weight, > 0
   CollisionShape collision = CollisionShape::kAuto;
-  int line = 0;  // line of the entry in the manifest, for messages
+  std::string licence;  // of the mesh (SPDX id or text), "" = not given; the dataset card lists it
+  std::string source;   // where the mesh comes from (URL, scan, dataset), "" = not given
+  int line = 0;         // line of the entry in the manifest, for messages
 };
 
 struct Manifest {

@@ -32,12 +32,6 @@ double CpuS() {
   return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
-double RssMb() {
-  std::ifstream in("/proc/self/statm");
-  long pages_total = 0, pages_resident = 0;
-  in >> pages_total >> pages_resident;
-  return pages_resident * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
-}
 
 struct Figures {
   double ms_per_scene = 0;
@@ -139,10 +133,10 @@ int Main(int argc, char** argv) {
     double rss0 = 0;
     for (int s = 0; s < rss_loop; ++s) {
       SimulateScene(*rss_assets, rss_lib, BinOptions(), objects, physics, 99, s);
-      if (s == 9) rss0 = RssMb();
+      if (s == 9) rss0 = ResidentMiB();
     }
     std::printf("RSS after 10 scenes %.1f MB, after %d scenes %.1f MB (growth %.2f MB)\n", rss0,
-                rss_loop, RssMb(), RssMb() - rss0);
+                rss_loop, ResidentMiB(), ResidentMiB() - rss0);
   }
   std::error_code ec;
   std::filesystem::remove_all(physics.cache_dir, ec);

@@ -11,6 +11,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <string>
 
 #include "formats/error.h"
@@ -87,10 +88,16 @@ struct RaycastDevice::Impl {
 };
 
 RaycastDevice::RaycastDevice() : impl_(new Impl) {
-  impl_->device = rtcNewDevice(nullptr);
+  // BINGRASP_EMBREE_CONFIG is Embree's device configuration, e.g. "isa=sse2" to force an
+  // instruction set (README: the bytes are the same on every ISA).
+  const char* config = std::getenv("BINGRASP_EMBREE_CONFIG");
+  impl_->device = rtcNewDevice(config && *config ? config : nullptr);
   if (!impl_->device) {
-    throw WorkError(std::string("Embree: cannot create a device: ") +
-                    ErrorName(rtcGetDeviceError(nullptr)));
+    throw WorkError(std::string("Embree: cannot create a device") +
+                    (config && *config
+                         ? std::string(" with BINGRASP_EMBREE_CONFIG='") + config + "'"
+                         : std::string()) +
+                    ": " + ErrorName(rtcGetDeviceError(nullptr)));
   }
   rtcSetDeviceErrorFunction(impl_->device, ErrorCallback, nullptr);
   Check(impl_->device, "rtcSetDeviceErrorFunction");

@@ -264,11 +264,11 @@ int RunScenes(const GenCommand& command, GenContext& context, const SceneRange& 
     char line[256];
     std::snprintf(line, sizeof(line),
                   "bingrasp-gen: scene %lld: %zu objects, %s, %.1f s; %lld/%lld done, "
-                  "%.3f scenes/s, ETA %s",
+                  "%.3f scenes/s, ETA %s, RSS %.0f MiB",
                   static_cast<long long>(scene_index), scene.objects.size(),
                   scene.physics.settled ? "settled" : "NOT settled", NowS() - s0,
                   static_cast<long long>(num - left), static_cast<long long>(num), rate,
-                  rate > 0 ? FormatDuration(left / rate).c_str() : "?");
+                  rate > 0 ? FormatDuration(left / rate).c_str() : "?", ResidentMiB());
     log.Line(line);
     char extra[96];
     std::snprintf(extra, sizeof(extra), "%lld settled, %.1f views/s",

@@ -11,6 +11,8 @@ objects:
     material: other
     friction: 0.5
     restitution: 0.1
+    licence: CC0-1.0
+    source: bingrasp-make-samples (procedural)
   - name: soda_can   # 330 ml aluminium drink can, 66 mm x 122 mm, 350 g full
     mesh: meshes/soda_can.stl
     unit: mm
@@ -19,6 +21,8 @@ objects:
     color_srgb: [0.75, 0.1, 0.12]
     friction: 0.35
     restitution: 0.1
+    licence: CC0-1.0
+    source: bingrasp-make-samples (procedural)
   - name: water_bottle   # 500 ml PET water bottle with cap, 64 mm x 218 mm, 520 g full
     mesh: meshes/water_bottle.ply
     unit: m
@@ -27,6 +31,8 @@ objects:
     color_srgb: [0.85, 0.92, 0.95]
     friction: 0.3
     restitution: 0.1
+    licence: CC0-1.0
+    source: bingrasp-make-samples (procedural)
   - name: mug   # ceramic coffee mug with handle, 82 mm x 95 mm (+26 mm handle), 300 g
     mesh: meshes/mug.obj
     unit: m
@@ -34,6 +40,8 @@ objects:
     material: other
     friction: 0.45
     restitution: 0.1
+    licence: CC0-1.0
+    source: bingrasp-make-samples (procedural)
   - name: cereal_bowl   # ceramic cereal bowl, 150 mm x 55 mm, 300 g
     mesh: meshes/cereal_bowl.obj
     unit: m
@@ -41,6 +49,8 @@ objects:
     material: other
     friction: 0.45
     restitution: 0.1
+    licence: CC0-1.0
+    source: bingrasp-make-samples (procedural)
   - name: banana   # banana, 190 mm along the curve, 36 mm thick, 120 g
     mesh: meshes/banana.ply
     unit: m
@@ -49,6 +59,8 @@ objects:
     color_srgb: [0.95, 0.8, 0.2]
     friction: 0.5
     restitution: 0.1
+    licence: CC0-1.0
+    source: bingrasp-make-samples (procedural)
   - name: aluminium_plate   # thin aluminium plate, 150 x 100 x 2 mm, density of aluminium (81 g)
     mesh: meshes/aluminium_plate.stl
     unit: mm
@@ -57,6 +69,8 @@ objects:
     color_srgb: [0.8, 0.8, 0.82]
     friction: 0.3
     restitution: 0.1
+    licence: CC0-1.0
+    source: bingrasp-make-samples (procedural)
   - name: hex_bolt_m8x40   # M8 x 40 steel hex bolt (13 mm across flats), density of steel (~20 g)
     mesh: meshes/hex_bolt_m8x40.stl
     unit: mm
@@ -66,6 +80,8 @@ objects:
     friction: 0.35
     restitution: 0.1
     weight: 0.5
+    licence: CC0-1.0
+    source: bingrasp-make-samples (procedural)
   - name: rubber_ring   # rubber ring (torus), 76 mm outer diameter, 16 mm thick, density of rubber (44 g)
     mesh: meshes/rubber_ring.obj
     unit: m
@@ -73,6 +89,8 @@ objects:
     material: other
     friction: 0.9
     restitution: 0.4
+    licence: CC0-1.0
+    source: bingrasp-make-samples (procedural)
   - name: glass_tumbler   # glass tumbler, 76 mm x 100 mm, 230 g
     mesh: meshes/glass_tumbler.obj
     unit: m
@@ -80,6 +98,8 @@ objects:
     material: transparent
     friction: 0.35
     restitution: 0.1
+    licence: CC0-1.0
+    source: bingrasp-make-samples (procedural)
   - name: tennis_ball   # tennis ball, 67 mm diameter, 58 g (ITF rules)
     mesh: meshes/tennis_ball.stl
     unit: m
@@ -88,3 +108,5 @@ objects:
     color_srgb: [0.8, 0.9, 0.2]
     friction: 0.7
     restitution: 0.6
+    licence: CC0-1.0
+    source: bingrasp-make-samples (procedural)

@@ -406,16 +406,11 @@ int Run(const std::string& out_dir) {
     yaml += "    friction: " + Num(x.friction) + "\n";
     yaml += "    restitution: " + Num(x.restitution) + "\n";
     if (x.weight != 1.0) yaml += "    weight: " + Num(x.weight) + "\n";
+    yaml += "    licence: CC0-1.0\n";
+    yaml += "    source: bingrasp-make-samples (procedural)\n";
   }
   const std::string manifest_path = (out / "objects.yaml").string();
-  {
-    const std::string tmp = TemporaryPathFor(manifest_path);
-    std::ofstream f(tmp, std::ios::binary);
-    f << yaml;
-    f.close();
-    if (!f) throw WorkError(manifest_path + ": cannot write");
-    CommitTemporary(tmp, manifest_path);
-  }
+  WriteFileAtomic(manifest_path, yaml);
 
   // Check what we wrote exactly as bingrasp-gen will read it.
   const Manifest manifest = LoadManifest(manifest_path);

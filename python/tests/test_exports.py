@@ -279,6 +279,29 @@ def test_card_states_counts_and_provenance(mini_dataset, tmp_path):
     assert meta["git_sha"] in text and str(meta["seed"]) in text
     assert "| suction | success |" in text and "![preview](card_preview.png)" in text
     assert png(os.path.join(ds, "card_preview.png")).ndim == 3
+    # Licences come from the manifest's licence: keys (samples/objects.yaml: CC0-1.0).
+    if "was not found" not in text:
+        rows = [l for l in text.splitlines() if l.startswith("| ") and "| CC0-1.0 |" in l]
+        assert rows and "**not given**" not in text, text
+
+
+def test_card_names_the_objects_without_licence(mini_dataset, tmp_path):
+    import shutil
+    ds = str(tmp_path / "ds")
+    shutil.copytree(mini_dataset, ds)
+    assets = str(tmp_path / "assets")
+    shutil.copytree(os.path.join(REPO, "samples"), assets)
+    manifest = os.path.join(assets, "objects.yaml")
+    text = open(manifest).read().replace("    licence: CC0-1.0\n", "")
+    open(manifest, "w").write(text)
+    meta_path = os.path.join(ds, "dataset.json")
+    meta = json.load(open(meta_path))
+    meta["objects_manifest"] = manifest
+    json.dump(meta, open(meta_path, "w"))
+    export("card", ds, ds)
+    card = open(os.path.join(ds, "README.md")).read()
+    assert "**not given**" in card and "have no `licence:` in the manifest" in card, card
+    assert "| CC0-1.0 |" not in card, card
 
 
 def test_export_refuses_bad_input_with_exit_2(mini_dataset, tmp_path):
