@@ -64,6 +64,9 @@ find_package(HDF5 QUIET COMPONENTS C)
 bingrasp_require(HDF5_FOUND libhdf5-dev)
 find_package(ZLIB QUIET)
 bingrasp_require(ZLIB_FOUND zlib1g-dev)
+# qhull (reentrant) computes convex hulls in formats/, so the fuzz build needs it too.
+find_library(QHULL_R_LIBRARY qhull_r)
+bingrasp_require(QHULL_R_LIBRARY libqhull-dev)
 if(NOT BINGRASP_FUZZ)  # the fuzz build needs none of these
   find_package(Bullet QUIET)
   bingrasp_require(BULLET_FOUND libbullet-dev)

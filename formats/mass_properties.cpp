@@ -1,8 +1,13 @@
 #include "formats/mass_properties.h"
 
+extern "C" {
+#include <libqhull_r/qhull_ra.h>
+}
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <unordered_map>
 #include <unordered_set>
@@ -260,205 +265,59 @@ MassProperties ComputeMassProperties(const TriangleMesh& mesh, std::string* warn
   return mp;
 }
 
-// Incremental 3D convex hull. Visible faces are found by flood fill from the most visible
-// one, so the removed region is always connected and the hull stays a closed 2-manifold
-// despite rounding.
-TriangleMesh ConvexHullMesh(const std::vector<Eigen::Vector3f>& points_in) {
+// qhull's hull (exact in double precision; Qt: triangulated facets), wound outwards.
+// Empty when the points span no volume (qhull refuses a flat initial simplex).
+TriangleMesh ConvexHullMesh(const std::vector<Eigen::Vector3f>& points) {
   TriangleMesh out;
   out.materials.emplace_back();
   out.materials.back().name = "hull";
-  // Unique points, in a deterministic order.
-  std::vector<Eigen::Vector3d> pts;
-  {
-    std::vector<Eigen::Vector3f> sorted = points_in;
-    std::sort(sorted.begin(), sorted.end(), [](const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
-      return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
-    });
-    sorted.erase(std::unique(sorted.begin(), sorted.end()), sorted.end());
-    for (const auto& p : sorted) {
-      if (p.allFinite()) pts.push_back(p.cast<double>());
-    }
-  }
-  if (pts.size() < 4) return out;
-  Eigen::Vector3d lo = pts[0], hi = pts[0];
-  for (const auto& p : pts) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  const double scale = (hi - lo).norm();
-  if (!(scale > 0)) return out;
-  const double eps = 1e-9 * scale;
-
-  // Initial tetrahedron from extreme points.
-  int i0 = 0;
-  for (size_t i = 1; i < pts.size(); ++i) {
-    if (pts[i].x() < pts[i0].x()) i0 = static_cast<int>(i);
-  }
-  int i1 = -1;
-  double best = -1;
-  for (size_t i = 0; i < pts.size(); ++i) {
-    const double d = (pts[i] - pts[i0]).squaredNorm();
-    if (d > best) {
-      best = d;
-      i1 = static_cast<int>(i);
-    }
-  }
-  int i2 = -1;
-  best = -1;
-  const Eigen::Vector3d dir01 = (pts[i1] - pts[i0]).normalized();
-  for (size_t i = 0; i < pts.size(); ++i) {
-    const Eigen::Vector3d v = pts[i] - pts[i0];
-    const double d = (v - v.dot(dir01) * dir01).squaredNorm();
-    if (d > best) {
-      best = d;
-      i2 = static_cast<int>(i);
-    }
-  }
-  if (std::sqrt(best) <= eps) return out;  // collinear
-  Eigen::Vector3d n012 = (pts[i1] - pts[i0]).cross(pts[i2] - pts[i0]).normalized();
-  int i3 = -1;
-  best = -1;
-  for (size_t i = 0; i < pts.size(); ++i) {
-    const double d = std::abs((pts[i] - pts[i0]).dot(n012));
-    if (d > best) {
-      best = d;
-      i3 = static_cast<int>(i);
-    }
-  }
-  if (best <= eps) return out;  // coplanar
-
-  struct Face {
-    int v[3];
-    Eigen::Vector3d n;
-    double d;
-    bool alive;
-  };
-  std::vector<Face> faces;
-  std::unordered_map<uint64_t, int> edge_owner;  // directed edge -> face
-  auto key = [](int a, int b) {
-    return (static_cast<uint64_t>(a) << 32) | static_cast<uint32_t>(b);
-  };
-  auto add_face = [&](int a, int b, int c) {
-    Face f;
-    f.v[0] = a;
-    f.v[1] = b;
-    f.v[2] = c;
-    f.n = (pts[b] - pts[a]).cross(pts[c] - pts[a]);
-    const double len = f.n.norm();
-    f.n = len > 0 ? Eigen::Vector3d(f.n / len) : Eigen::Vector3d::Zero();
-    f.d = f.n.dot(pts[a]);
-    f.alive = true;
-    const int id = static_cast<int>(faces.size());
-    faces.push_back(f);
-    edge_owner[key(a, b)] = id;
-    edge_owner[key(b, c)] = id;
-    edge_owner[key(c, a)] = id;
-  };
-  {
-    int a = i0, b = i1, c = i2;
-    if ((pts[i3] - pts[a]).dot(n012) > 0) std::swap(b, c);  // i3 must lie below abc
-    add_face(a, b, c);
-    add_face(a, i3, b);
-    add_face(b, i3, c);
-    add_face(c, i3, a);
-  }
-  // Far points first: they grow the hull fastest, so most later points fall inside.
-  const Eigen::Vector3d centre = (pts[i0] + pts[i1] + pts[i2] + pts[i3]) / 4;
-  std::vector<int> order(pts.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    return (pts[a] - centre).squaredNorm() > (pts[b] - centre).squaredNorm();
-  });
-  std::vector<int> visited_mark;
-  int stamp = 0;
-  std::vector<int> stack, visible;
-  for (int pi : order) {
-    if (pi == i0 || pi == i1 || pi == i2 || pi == i3) continue;
-    const Eigen::Vector3d& p = pts[pi];
-    int start = -1;
-    double start_d = eps;
-    for (size_t f = 0; f < faces.size(); ++f) {
-      if (!faces[f].alive) continue;
-      const double d = faces[f].n.dot(p) - faces[f].d;
-      if (d > start_d) {
-        start_d = d;
-        start = static_cast<int>(f);
+  if (points.size() < 4) return out;
+  std::vector<coordT> coords;
+  coords.reserve(3 * points.size());
+  for (const auto& p : points) coords.insert(coords.end(), {p.x(), p.y(), p.z()});
+  qhT qh_storage;
+  qhT* qh = &qh_storage;
+  std::FILE* quiet = std::fopen("/dev/null", "w");  // qhull reports a flat input on errfile
+  qh_zero(qh, quiet);
+  char options[] = "qhull Qt";
+  const int rc = qh_new_qhull(qh, 3, static_cast<int>(points.size()), coords.data(), False, options,
+                              nullptr, quiet);
+  if (rc == 0) {
+    std::unordered_map<int, int> index_of;  // input point -> hull vertex
+    facetT* facet;
+    FORALLfacets {
+      Eigen::Vector3i t;
+      int k = 0;
+      vertexT *vertex, **vertexp;
+      FOREACHvertex_(facet->vertices) {
+        if (k == 3) break;
+        const int id = qh_pointid(qh, vertex->point);
+        const auto [it, added] = index_of.emplace(id, static_cast<int>(out.positions_m.size()));
+        if (added) out.positions_m.push_back(points[id]);
+        t[k++] = it->second;
       }
-    }
-    if (start < 0) continue;  // inside
-    ++stamp;
-    visited_mark.resize(faces.size(), 0);
-    visible.clear();
-    stack.assign(1, start);
-    visited_mark[start] = stamp;
-    while (!stack.empty()) {
-      const int f = stack.back();
-      stack.pop_back();
-      visible.push_back(f);
-      for (int k = 0; k < 3; ++k) {
-        auto it = edge_owner.find(key(faces[f].v[(k + 1) % 3], faces[f].v[k]));
-        if (it == edge_owner.end()) continue;
-        const int g = it->second;
-        if (visited_mark[g] == stamp || !faces[g].alive) continue;
-        if (faces[g].n.dot(p) - faces[g].d > eps) {
-          visited_mark[g] = stamp;
-          stack.push_back(g);
-        }
-      }
-    }
-    std::vector<std::pair<int, int>> horizon;
-    for (int f : visible) {
-      for (int k = 0; k < 3; ++k) {
-        const int a = faces[f].v[k], b = faces[f].v[(k + 1) % 3];
-        auto it = edge_owner.find(key(b, a));
-        if (it == edge_owner.end() || visited_mark[it->second] != stamp) horizon.push_back({a, b});
-      }
-    }
-    for (int f : visible) {
-      faces[f].alive = false;
-      for (int k = 0; k < 3; ++k) {
-        auto it = edge_owner.find(key(faces[f].v[k], faces[f].v[(k + 1) % 3]));
-        if (it != edge_owner.end() && it->second == f) edge_owner.erase(it);
-      }
-    }
-    for (const auto& [a, b] : horizon) add_face(a, b, pi);
-    // Compact now and then so the visibility scan stays proportional to the live hull.
-    if (faces.size() > 4096 && faces.size() > 2 * (edge_owner.size() / 3)) {
-      std::vector<Face> live;
-      for (const auto& f : faces) {
-        if (f.alive) live.push_back(f);
-      }
-      faces.clear();
-      edge_owner.clear();
-      for (const auto& f : live) add_face(f.v[0], f.v[1], f.v[2]);
-      visited_mark.assign(faces.size(), 0);
-      stamp = 0;
+      if (k != 3) continue;
+      const Eigen::Vector3d a = out.positions_m[t[0]].cast<double>();
+      const Eigen::Vector3d n = (out.positions_m[t[1]].cast<double>() - a)
+                                    .cross(out.positions_m[t[2]].cast<double>() - a);
+      if (n.dot(Eigen::Vector3d(facet->normal[0], facet->normal[1], facet->normal[2])) < 0)
+        std::swap(t[1], t[2]);
+      out.triangles.push_back(t);
     }
   }
-  std::vector<int> remap(pts.size(), -1);
-  for (const auto& f : faces) {
-    if (!f.alive) continue;
-    Eigen::Vector3i t;
-    for (int k = 0; k < 3; ++k) {
-      if (remap[f.v[k]] < 0) {
-        remap[f.v[k]] = static_cast<int>(out.positions_m.size());
-        out.positions_m.push_back(pts[f.v[k]].cast<float>());
-      }
-      t[k] = remap[f.v[k]];
-    }
-    out.triangles.push_back(t);
-    out.triangle_material.push_back(0);
-  }
+  qh_freeqhull(qh, !qh_ALL);
+  int curlong = 0, totlong = 0;
+  qh_memfreeshort(qh, &curlong, &totlong);
+  if (quiet) std::fclose(quiet);
+  out.triangle_material.assign(out.triangles.size(), 0);
   out.normals.assign(out.positions_m.size(), Eigen::Vector3f::Zero());
   for (const auto& t : out.triangles) {
     const Eigen::Vector3f& a = out.positions_m[t[0]];
     const Eigen::Vector3f n = (out.positions_m[t[1]] - a).cross(out.positions_m[t[2]] - a);
     for (int k = 0; k < 3; ++k) out.normals[t[k]] += n;
   }
-  for (auto& n : out.normals) {
-    const float len = n.norm();
-    n = len > 0 ? Eigen::Vector3f(n / len) : Eigen::Vector3f::UnitZ();
-  }
+  for (auto& n : out.normals)
+    n = n.norm() > 0 ? Eigen::Vector3f(n.normalized()) : Eigen::Vector3f::UnitZ();
   return out;
 }
 

@@ -124,4 +124,20 @@ done
 cmp -s "$tmp/data/single/dataset.json" "$tmp/data/slurm/dataset.json" ||
   fail "dataset.json differs: $(diff "$tmp/data/single/dataset.json" "$tmp/data/slurm/dataset.json" | head -5)"
 echo "ok   resubmitted: 12 scenes and dataset.json byte-identical to the single-process run"
+
+# BINGRASP_SLURM_BENCH=N: also time N scenes made by one process (all cores) and by a 4-task
+# array on this node (printed, not asserted: a benchmark riding on this test's cluster).
+if [ "${BINGRASP_SLURM_BENCH:-0}" -gt 0 ]; then
+  n=$BINGRASP_SLURM_BENCH
+  bench_opts=(--config "$repo/tests/batch-tiny.yaml" --scenes "$n")
+  t0=$(date +%s.%N)
+  "$bin/bingrasp-gen" --out "$tmp/data/bench1" "${bench_opts[@]}" --jobs 0 --quiet || fail "bench: single process"
+  t1=$(date +%s.%N)
+  "$repo/scripts/slurm-gen" --out "$tmp/data/bench4" --tasks 4 --bin "$bin" --wait -- "${bench_opts[@]}" --jobs 1 >/dev/null ||
+    fail "bench: the 4-task array"
+  t2=$(date +%s.%N)
+  awk -v n="$n" -v a="$t0" -v b="$t1" -v c="$t2" -v cpus="$(nproc)" 'BEGIN {
+    printf "bench: %d scenes of batch-tiny on %d CPUs: one process %.1f s (%.2f scenes/s); 4-task array %.1f s (%.2f scenes/s, incl. scheduling and merge); ratio %.2f\n",
+      n, cpus, b - a, n / (b - a), c - b, n / (c - b), (b - a) / (c - b) }'
+fi
 echo "slurm_test: ok"
