@@ -279,37 +279,14 @@ void CountEdgeTopology(const TriangleMesh& mesh, int* boundary_edges, int* nonma
   if (nonmanifold_edges) *nonmanifold_edges = nonmanifold;
 }
 
-TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options, MeshReport* report) {
+namespace {
+
+// The file's materials (base colour, opacity, texture resolved relative to the material
+// file and decoded once per file); one "default" material when it has none.
+std::vector<Material> ReadMaterials(const aiScene* scene, const std::string& path,
+                                    const MeshLoadOptions& options) {
   std::error_code ec;
-  std::vector<std::string> file_warnings;
-  CheckMeshFile(path, &file_warnings);
-  if (!(options.metres_per_unit > 0) || !std::isfinite(options.metres_per_unit)) {
-    throw InputError(path + ": metres_per_unit must be positive");
-  }
-
-  Assimp::Importer importer;
-  RestrictToSupportedImporters(&importer);
-  // Keep the file's own frame: the object frame is the mesh file's frame.
-  importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
-  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
-                              aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  const unsigned flags =
-      aiProcess_Triangulate | aiProcess_SortByPType | aiProcess_ValidateDataStructure;
-  const aiScene* scene = importer.ReadFile(path, flags);
-  if (!scene) {
-    throw InputError(path + ": cannot read mesh: " + importer.GetErrorString());
-  }
-  if (!scene->mRootNode || scene->mNumMeshes == 0) {
-    throw InputError(path + ": the file holds no triangles");
-  }
-
   TriangleMesh mesh;
-  MeshReport local_report;
-  MeshReport& rep = report ? *report : local_report;
-  rep = MeshReport();
-  rep.warnings = file_warnings;
-
-  // Materials, with textures resolved relative to the material file.
   const std::vector<fs::path> folders = MaterialFolders(fs::path(path));
   std::map<std::string, size_t> texture_owner;  // texture path -> material holding it
   for (unsigned mi = 0; mi < scene->mNumMaterials; ++mi) {
@@ -369,7 +346,15 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options, M
     mesh.materials.back().name = "default";
   }
 
-  // Every mesh of the node tree, in the root frame.
+  return std::move(mesh.materials);
+}
+
+// Appends the triangles of every mesh of the node tree, in the root frame and metres;
+// zero-area triangles are dropped and counted in rep->dropped_degenerate.
+void AppendTriangles(const aiScene* scene, const std::string& path, double s, TriangleMesh* out,
+                     MeshReport* report) {
+  TriangleMesh& mesh = *out;
+  MeshReport& rep = *report;
   std::vector<std::pair<unsigned, aiMatrix4x4>> instances;
   CollectMeshes(scene, scene->mRootNode, aiMatrix4x4(), &instances);
   bool any_uv = false;
@@ -379,7 +364,6 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options, M
     if (!(am->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
     if (am->HasTextureCoords(0)) any_uv = true;
   }
-  const double s = options.metres_per_unit;
   for (const auto& [index, m] : instances) {
     const aiMesh* am = scene->mMeshes[index];
     if (!(am->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
@@ -431,49 +415,47 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options, M
       mesh.triangle_material.push_back(material);
     }
   }
-  if (mesh.triangles.empty()) {
-    throw InputError(path + ": the mesh has no triangles" +
-                     (rep.dropped_degenerate ? " of non-zero area" : std::string()));
-  }
-  // Keep only the materials triangles use (assimp's OBJ reader adds an unused default).
-  {
-    std::vector<int> remap(mesh.materials.size(), -1);
-    std::vector<Material> used;
-    for (int& tm : mesh.triangle_material) {
-      if (remap[tm] < 0) {
-        remap[tm] = static_cast<int>(used.size());
-        used.push_back(std::move(mesh.materials[tm]));
-      }
-      tm = remap[tm];
-    }
-    mesh.materials = std::move(used);
-  }
-  // Normals from the positions for every format, never the file's: STL carries only facet
-  // normals (assimp hands them out as vertex normals), OBJ/PLY/glTF may carry any or none, so
-  // trusting them made labels depend on the file format. Corners at one position are welded
-  // for this (ComputeNormalsInPlace), so copies of a mesh in any format load identically.
-  ComputeNormalsInPlace(&mesh);
-  WeldIdentical(&mesh);
-  // Drop vertices no triangle uses (degenerate drops leave some behind).
-  {
-    std::vector<int> remap(mesh.positions_m.size(), -1);
-    TriangleMesh packed;
-    for (auto& t : mesh.triangles) {
-      for (int k = 0; k < 3; ++k) {
-        if (remap[t[k]] < 0) {
-          remap[t[k]] = static_cast<int>(packed.positions_m.size());
-          packed.positions_m.push_back(mesh.positions_m[t[k]]);
-          packed.normals.push_back(mesh.normals[t[k]]);
-          if (!mesh.uvs.empty()) packed.uvs.push_back(mesh.uvs[t[k]]);
-        }
-        t[k] = remap[t[k]];
-      }
-    }
-    mesh.positions_m = std::move(packed.positions_m);
-    mesh.normals = std::move(packed.normals);
-    mesh.uvs = std::move(packed.uvs);
-  }
+}
 
+// Keeps only the materials triangles use (assimp's OBJ reader adds an unused default).
+void KeepUsedMaterials(TriangleMesh* out) {
+  TriangleMesh& mesh = *out;
+  std::vector<int> remap(mesh.materials.size(), -1);
+  std::vector<Material> used;
+  for (int& tm : mesh.triangle_material) {
+    if (remap[tm] < 0) {
+      remap[tm] = static_cast<int>(used.size());
+      used.push_back(std::move(mesh.materials[tm]));
+    }
+    tm = remap[tm];
+  }
+  mesh.materials = std::move(used);
+}
+
+// Drops vertices no triangle uses (degenerate drops leave some behind).
+void DropUnusedVertices(TriangleMesh* out) {
+  TriangleMesh& mesh = *out;
+  std::vector<int> remap(mesh.positions_m.size(), -1);
+  TriangleMesh packed;
+  for (auto& t : mesh.triangles) {
+    for (int k = 0; k < 3; ++k) {
+      if (remap[t[k]] < 0) {
+        remap[t[k]] = static_cast<int>(packed.positions_m.size());
+        packed.positions_m.push_back(mesh.positions_m[t[k]]);
+        packed.normals.push_back(mesh.normals[t[k]]);
+        if (!mesh.uvs.empty()) packed.uvs.push_back(mesh.uvs[t[k]]);
+      }
+      t[k] = remap[t[k]];
+    }
+  }
+  mesh.positions_m = std::move(packed.positions_m);
+  mesh.normals = std::move(packed.normals);
+  mesh.uvs = std::move(packed.uvs);
+}
+
+// Triangle count, extent and edge topology of the loaded mesh, with their warnings.
+void FillReport(const TriangleMesh& mesh, MeshReport* report) {
+  MeshReport& rep = *report;
   rep.num_triangles = mesh.num_triangles();
   rep.extent_m = (mesh.bbox_max_m() - mesh.bbox_min_m()).cast<double>();
   CountEdgeTopology(mesh, &rep.boundary_edges, &rep.nonmanifold_edges);
@@ -489,7 +471,12 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options, M
     rep.warnings.push_back(std::to_string(rep.nonmanifold_edges) +
                            " non-manifold edge(s) (shared by more than two triangles)");
   }
+}
 
+// A largest side outside the plausible range is a wrong unit far more often than a real
+// object: refused, naming the unit that would put it nearest a typical 8 cm object.
+void CheckExtent(const std::string& path, const MeshReport& rep, const MeshLoadOptions& options) {
+  const double s = options.metres_per_unit;
   const double largest = rep.extent_m.maxCoeff();
   if (largest < options.min_extent_m || largest > options.max_extent_m) {
     const std::string unit = UnitOfScale(s);
@@ -512,6 +499,55 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options, M
     if (best && unit != best) msg += ": is the unit '" + std::string(best) + "'?";
     throw InputError(msg);
   }
+}
+
+}  // namespace
+
+TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options, MeshReport* report) {
+  std::vector<std::string> file_warnings;
+  CheckMeshFile(path, &file_warnings);
+  if (!(options.metres_per_unit > 0) || !std::isfinite(options.metres_per_unit)) {
+    throw InputError(path + ": metres_per_unit must be positive");
+  }
+
+  Assimp::Importer importer;
+  RestrictToSupportedImporters(&importer);
+  // Keep the file's own frame: the object frame is the mesh file's frame.
+  importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
+                              aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  const unsigned flags =
+      aiProcess_Triangulate | aiProcess_SortByPType | aiProcess_ValidateDataStructure;
+  const aiScene* scene = importer.ReadFile(path, flags);
+  if (!scene) {
+    throw InputError(path + ": cannot read mesh: " + importer.GetErrorString());
+  }
+  if (!scene->mRootNode || scene->mNumMeshes == 0) {
+    throw InputError(path + ": the file holds no triangles");
+  }
+
+  TriangleMesh mesh;
+  MeshReport local_report;
+  MeshReport& rep = report ? *report : local_report;
+  rep = MeshReport();
+  rep.warnings = file_warnings;
+
+  mesh.materials = ReadMaterials(scene, path, options);
+  AppendTriangles(scene, path, options.metres_per_unit, &mesh, &rep);
+  if (mesh.triangles.empty()) {
+    throw InputError(path + ": the mesh has no triangles" +
+                     (rep.dropped_degenerate ? " of non-zero area" : std::string()));
+  }
+  KeepUsedMaterials(&mesh);
+  // Normals from the positions for every format, never the file's: STL carries only facet
+  // normals (assimp hands them out as vertex normals), OBJ/PLY/glTF may carry any or none, so
+  // trusting them made labels depend on the file format. Corners at one position are welded
+  // for this (ComputeNormalsInPlace), so copies of a mesh in any format load identically.
+  ComputeNormalsInPlace(&mesh);
+  WeldIdentical(&mesh);
+  DropUnusedVertices(&mesh);
+  FillReport(mesh, &rep);
+  CheckExtent(path, rep, options);
   return mesh;
 }
 
