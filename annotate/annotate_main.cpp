@@ -17,6 +17,7 @@
 #include "annotate/annotate.h"
 #include "annotate/gripper.h"
 #include "formats/assets.h"
+#include "formats/atomic_file.h"
 #include "formats/cli.h"
 #include "formats/config.h"
 #include "formats/dataset.h"

@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "export/exporter.h"
+#include "formats/atomic_file.h"
 #include "formats/error.h"
 #include "formats/image_io.h"
 #include "formats/mesh.h"

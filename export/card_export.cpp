@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "export/exporter.h"
+#include "formats/atomic_file.h"
 #include "formats/error.h"
 #include "formats/image_io.h"
 #include "formats/manifest.h"

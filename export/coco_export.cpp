@@ -10,6 +10,7 @@
 
 #include "export/coco_rle.h"
 #include "export/exporter.h"
+#include "formats/atomic_file.h"
 #include "formats/error.h"
 #include "formats/image_io.h"
 #include "formats/manifest.h"

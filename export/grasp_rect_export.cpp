@@ -27,6 +27,7 @@
 #include <sstream>
 
 #include "export/exporter.h"
+#include "formats/atomic_file.h"
 #include "formats/error.h"
 #include "formats/finger_rects.h"
 #include "formats/image_io.h"

@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "export/exporter.h"
+#include "formats/atomic_file.h"
 #include "formats/error.h"
 #include "formats/image_io.h"
 #include "formats/scene_io.h"

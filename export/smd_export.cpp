@@ -19,6 +19,7 @@
 #include <sstream>
 
 #include "export/exporter.h"
+#include "formats/atomic_file.h"
 #include "formats/error.h"
 #include "formats/image_io.h"
 #include "formats/labels.h"

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "formats/atomic_file.h"
 #include "formats/error.h"
 #include "formats/image_io.h"
 #include "formats/scene_io.h"

@@ -16,46 +16,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "formats/dataset_lock.h"
+#include "formats/atomic_file.h"
 #include "formats/error.h"
 #include "formats/labels.h"
 
 namespace fs = std::filesystem;
 
 namespace bingrasp {
-
-std::string TemporaryPathFor(const std::string& path, const std::string& suffix) {
-  static std::atomic<long long> counter{0};
-  // pid and host let a later run tell a dead writer's leftovers from a live run's file.
-  static const std::string host = HostName();
-  return path + ".tmp-" + std::to_string(static_cast<long long>(getpid())) + "-" +
-         std::to_string(counter.fetch_add(1)) + "@" + host + suffix;
-}
-
-void CommitTemporary(const std::string& tmp, const std::string& path) {
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw WorkError(path +
-                    ": cannot rename the finished temporary file into place: " + ec.message());
-  }
-}
-
-void WriteFileAtomic(const std::string& path, const std::string& bytes) {
-  const std::string tmp = TemporaryPathFor(path);
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << bytes;
-    out.close();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw WorkError(path + ": cannot write (is the folder writable?)");
-    }
-  }
-  CommitTemporary(tmp, path);
-}
 
 namespace {
 
@@ -68,22 +35,18 @@ void CheckRaster(const std::string& path, int w, int h, int c, size_t n, int wan
   }
 }
 
-// Writes an image atomically; the temporary's suffix picks the encoder (".png", ".tiff").
+// Encodes an image in memory (".png" or ".tiff") and writes it atomically.
 void WriteMat(const std::string& path, const cv::Mat& mat, const std::string& suffix = ".png") {
-  const std::string tmp = TemporaryPathFor(path, suffix);
+  std::vector<uint8_t> bytes;
   bool ok = false;
   try {
-    ok = suffix == ".png" ? cv::imwrite(tmp, mat, {cv::IMWRITE_PNG_COMPRESSION, 3})
-                          : cv::imwrite(tmp, mat);
+    ok = suffix == ".png" ? cv::imencode(suffix, mat, bytes, {cv::IMWRITE_PNG_COMPRESSION, 3})
+                          : cv::imencode(suffix, mat, bytes);
   } catch (const cv::Exception& e) {
     ok = false;
   }
-  if (!ok) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw WorkError(path + ": cannot write " + suffix.substr(1) + " (is the folder writable?)");
-  }
-  CommitTemporary(tmp, path);
+  if (!ok) throw WorkError(path + ": cannot encode the image as " + suffix.substr(1));
+  WriteFileAtomic(path, bytes.data(), bytes.size());
 }
 
 // Turbo colour map polynomial approximation (Mikhailov 2019), t in [0, 1] -> RGB [0, 255].
@@ -397,12 +360,12 @@ Image8 FromMat(const cv::Mat& decoded) {
   img.width = bgr.cols;
   img.height = bgr.rows;
   img.channels = 3;
-  img.pixels.resize(static_cast<size_t>(img.width) * img.height * 3);
+  img.data.resize(static_cast<size_t>(img.width) * img.height * 3);
   // One pass that swaps to RGB while copying: a 4096^2 texture is 50 MB, and cvtColor plus a
   // copy doubled the load time of a YCB scan.
   for (int v = 0; v < bgr.rows; ++v) {
     const uint8_t* src = bgr.ptr<uint8_t>(v);
-    uint8_t* dst = img.pixels.data() + static_cast<size_t>(v) * img.width * 3;
+    uint8_t* dst = img.data.data() + static_cast<size_t>(v) * img.width * 3;
     for (int u = 0; u < bgr.cols; ++u) {
       dst[3 * u + 0] = src[3 * u + 2];
       dst[3 * u + 1] = src[3 * u + 1];

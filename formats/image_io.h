@@ -39,11 +39,4 @@ Image8 ReadImage8(const std::string& path);                                 // t
 // Decodes PNG/JPEG bytes in memory to RGB (embedded glTF textures); `context` names them.
 Image8 DecodeImage8(const std::vector<uint8_t>& bytes, const std::string& context);
 
-// A unique temporary name next to `path` ("<path>.tmp-<pid>-<n>@<host><suffix>") for atomic writes.
-std::string TemporaryPathFor(const std::string& path, const std::string& suffix = "");
-// Writes bytes (text or binary) to `path` atomically; WorkError on failure.
-void WriteFileAtomic(const std::string& path, const std::string& bytes);
-// Renames `tmp` to `path` (same folder, atomic); removes `tmp` and throws WorkError on failure.
-void CommitTemporary(const std::string& tmp, const std::string& path);
-
 }  // namespace bingrasp

@@ -24,7 +24,7 @@ TEST(ImageIo, RgbPngRoundTripExact) {
   EXPECT_EQ(back.height, 9);
   EXPECT_EQ(back.data, rgb.data);
   const Image8 tex = ReadImage8(dir.File("a.png"));
-  EXPECT_EQ(tex.pixels, rgb.data);
+  EXPECT_EQ(tex.data, rgb.data);
   // Only the finished file remains.
   int n = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir.path())) n += e.is_regular_file();

@@ -208,11 +208,11 @@ Image8 DecodeEmbedded(const aiTexture* tex, const std::string& context) {
     img.width = static_cast<int>(tex->mWidth);
     img.height = static_cast<int>(tex->mHeight);
     img.channels = 3;
-    img.pixels.resize(static_cast<size_t>(img.width) * img.height * 3);
+    img.data.resize(static_cast<size_t>(img.width) * img.height * 3);
     for (size_t i = 0; i < static_cast<size_t>(img.width) * img.height; ++i) {
-      img.pixels[3 * i + 0] = tex->pcData[i].r;
-      img.pixels[3 * i + 1] = tex->pcData[i].g;
-      img.pixels[3 * i + 2] = tex->pcData[i].b;
+      img.data[3 * i + 0] = tex->pcData[i].r;
+      img.data[3 * i + 1] = tex->pcData[i].g;
+      img.data[3 * i + 2] = tex->pcData[i].b;
     }
   }
   return img;

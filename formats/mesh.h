@@ -6,16 +6,9 @@
 #include <string>
 #include <vector>
 
-namespace bingrasp {
+#include "formats/image.h"
 
-// An 8-bit image held in memory, row-major, channels interleaved (RGB order).
-struct Image8 {
-  int width = 0;
-  int height = 0;
-  int channels = 0;
-  std::vector<uint8_t> pixels;  // height * width * channels
-  bool empty() const { return pixels.empty(); }
-};
+namespace bingrasp {
 
 struct Material {
   std::string name;

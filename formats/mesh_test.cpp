@@ -225,7 +225,7 @@ TEST(MeshLoad, ObjWithMaterialAndTextureInSubfolder) {
   EXPECT_EQ(std::filesystem::path(m.texture_path).filename(), "tex.png");
   EXPECT_EQ(m.texture.width, 4);
   EXPECT_EQ(m.texture.height, 2);
-  EXPECT_EQ(m.texture.pixels[3], 200);  // pixel (1, 0) red, in RGB order
+  EXPECT_EQ(m.texture.data[3], 200);  // pixel (1, 0) red, in RGB order
   EXPECT_EQ(mesh.uvs.size(), mesh.positions_m.size());
 }
 

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "formats/atomic_file.h"
 #include "formats/error.h"
 #include "formats/image_io.h"
 #include "formats/mesh.h"

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <set>
 
+#include "formats/atomic_file.h"
 #include "formats/error.h"
 #include "formats/finger_rects.h"
 #include "formats/image_io.h"

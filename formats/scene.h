@@ -8,30 +8,12 @@
 #include <vector>
 
 #include "formats/camera.h"
+#include "formats/image.h"
 #include "formats/labels.h"
 
 namespace bingrasp {
 
 constexpr int kFormatVersion = 1;
-
-// A row-major H x W x C image of T.
-template <typename T>
-struct Raster {
-  int width = 0;
-  int height = 0;
-  int channels = 1;
-  std::vector<T> data;
-  Raster() = default;
-  Raster(int w, int h, int c = 1, T fill = T())
-      : width(w), height(h), channels(c), data(static_cast<size_t>(w) * h * c, fill) {}
-  T& at(int u, int v, int c = 0) {
-    return data[(static_cast<size_t>(v) * width + u) * channels + c];
-  }
-  const T& at(int u, int v, int c = 0) const {
-    return data[(static_cast<size_t>(v) * width + u) * channels + c];
-  }
-  bool empty() const { return data.empty(); }
-};
 
 struct SceneObject {
   std::string name;

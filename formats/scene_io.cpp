@@ -13,6 +13,7 @@
 #include <mutex>
 #include <thread>
 
+#include "formats/atomic_file.h"
 #include "formats/cli.h"
 #include "formats/error.h"
 #include "formats/image_io.h"
@@ -491,34 +492,6 @@ void WriteContents(hid_t file, const SceneRecord& scene, const std::vector<Image
   }
 }
 
-// Writes `bytes` to a new file `tmp` with plain POSIX calls; on any failure (full disk, file
-// size limit, I/O error) removes it and throws WorkError saying why.
-void WriteBytesToFile(const std::string& tmp, const std::string& path,
-                      const std::vector<uint8_t>& bytes) {
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) {
-    throw WorkError(path + ": cannot create the scene file (" + std::strerror(errno) +
-                    "; is the folder writable?)");
-  }
-  size_t done = 0;
-  int err = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      err = n < 0 ? errno : ENOSPC;
-      break;
-    }
-    done += static_cast<size_t>(n);
-  }
-  if (::close(fd) != 0 && err == 0) err = errno;
-  if (err != 0) {
-    ::unlink(tmp.c_str());
-    throw WorkError(path + ": cannot write the scene file (" + std::to_string(bytes.size()) +
-                    " bytes): " + std::strerror(err));
-  }
-}
-
 // The whole file is built in memory (HDF5's core driver, no backing store) and then written
 // with plain calls: HDF5 itself never meets a full disk, so no half-closed HDF5 file is left
 // for the library's exit handler to trip over, and a failed write leaves no temporary file.
@@ -562,9 +535,7 @@ void WriteSceneImpl(const std::string& path, const SceneRecord& scene,
     }
   }
   jobs.clear();
-  const std::string tmp = TemporaryPathFor(path);
-  WriteBytesToFile(tmp, path, bytes);
-  CommitTemporary(tmp, path);
+  WriteFileAtomic(path, bytes.data(), bytes.size());
 }
 
 // ---------------------------------- reading ----------------------------------------------

@@ -139,7 +139,7 @@ Eigen::Vector3f MeanTexelSrgb(const Image8& image) {
   const int step_x = std::max(1, image.width / 32), step_y = std::max(1, image.height / 32);
   for (int y = 0; y < image.height; y += step_y) {
     for (int x = 0; x < image.width; x += step_x) {
-      const uint8_t* p = &image.pixels[(static_cast<size_t>(y) * image.width + x) * image.channels];
+      const uint8_t* p = &image.data[(static_cast<size_t>(y) * image.width + x) * image.channels];
       sum +=
           image.channels >= 3 ? Eigen::Vector3f(p[0], p[1], p[2]) : Eigen::Vector3f::Constant(p[0]);
       ++n;

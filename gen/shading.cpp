@@ -149,7 +149,7 @@ Eigen::Vector3f SampleTexture(const Image8& image, float u, float v) {
   const int x0 = wrap(static_cast<int64_t>(fx), w), x1 = wrap(static_cast<int64_t>(fx) + 1, w);
   const int y0 = wrap(static_cast<int64_t>(fy), h), y1 = wrap(static_cast<int64_t>(fy) + 1, h);
   auto texel = [&](int xx, int yy) {
-    const uint8_t* p = &image.pixels[(static_cast<size_t>(yy) * w + xx) * c];
+    const uint8_t* p = &image.data[(static_cast<size_t>(yy) * w + xx) * c];
     return c >= 3 ? Eigen::Vector3f(lin[p[0]], lin[p[1]], lin[p[2]])
                   : Eigen::Vector3f::Constant(lin[p[0]]);
   };

@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "formats/atomic_file.h"
 #include "formats/cli.h"
 #include "formats/dataset.h"
 #include "formats/dataset_lock.h"

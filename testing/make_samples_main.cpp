@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "formats/assets.h"
+#include "formats/atomic_file.h"
 #include "formats/cli.h"
 #include "formats/error.h"
 #include "formats/image_io.h"
