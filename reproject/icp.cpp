@@ -2,7 +2,6 @@
 #include "reproject/icp.h"
 
 #include <pcl/features/normal_3d.h>
-#include <pcl/filters/voxel_grid.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
@@ -10,9 +9,11 @@
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
-#include <unordered_map>
+#include <ctime>
 
 #include "formats/config.h"
 #include "formats/error.h"
@@ -24,70 +25,219 @@ constexpr double kPi = 3.14159265358979323846;
 
 namespace {
 
-// Uniform hash grid for fixed-radius neighbour queries: every point within `cell` of a query
-// lies in the 27 cells around it. (PCL's FLANN trees enter an OpenMP region per query, which
-// costs more than the search itself on a loaded machine.)
-class PointGrid {
+double ThreadCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+// Open-addressing table from a packed cell key to an int (a cell's run, a voxel's slot).
+class CellTable {
  public:
-  void Build(const std::vector<Eigen::Vector3f>* pts, float cell) {
-    pts_ = pts;
-    cell_ = cell;
-    inv_ = 1.0f / cell;
-    order_.resize(pts->size());
-    std::vector<std::pair<int64_t, int>> keyed(pts->size());
-    for (size_t i = 0; i < pts->size(); ++i) keyed[i] = {Key((*pts)[i]), static_cast<int>(i)};
-    std::sort(keyed.begin(), keyed.end());
-    cells_.clear();
-    cells_.reserve(keyed.size());
-    for (size_t a = 0; a < keyed.size();) {
-      size_t b = a;
-      while (b < keyed.size() && keyed[b].first == keyed[a].first) ++b;
-      cells_[keyed[a].first] = {static_cast<int>(a), static_cast<int>(b)};
-      a = b;
-    }
-    for (size_t i = 0; i < keyed.size(); ++i) order_[i] = keyed[i].second;
+  static constexpr int64_t kEmpty = INT64_MIN;
+  void Reset(size_t expected) {
+    size_t cap = 16;
+    while (cap < 2 * expected) cap *= 2;
+    keys_.assign(cap, kEmpty);
+    values_.assign(cap, -1);
+    mask_ = cap - 1;
+    shift_ = 64;
+    for (size_t c = cap; c > 1; c /= 2) --shift_;
+    size_ = 0;
   }
-  float cell() const { return cell_; }
-  // Calls f(index, squared distance) for every point within `cell` of p (and some farther).
-  template <typename F>
-  void ForNear(const Eigen::Vector3f& p, F&& f) const {
-    const int64_t x = Coord(p.x()), y = Coord(p.y()), z = Coord(p.z());
-    for (int64_t dx = -1; dx <= 1; ++dx) {
-      for (int64_t dy = -1; dy <= 1; ++dy) {
-        for (int64_t dz = -1; dz <= 1; ++dz) {
-          const auto it = cells_.find(Pack(x + dx, y + dy, z + dz));
-          if (it == cells_.end()) continue;
-          for (int k = it->second.first; k < it->second.second; ++k) {
-            const int i = order_[k];
-            f(i, ((*pts_)[i] - p).squaredNorm());
-          }
-        }
+  // The value of `key`, or -1.
+  int Find(int64_t key) const {
+    for (size_t s = Slot(key);; s = (s + 1) & mask_) {
+      if (keys_[s] == key) return values_[s];
+      if (keys_[s] == kEmpty) return -1;
+    }
+  }
+  // The value of `key`, inserting `value` if absent (then *inserted = true).
+  int FindOrInsert(int64_t key, int value, bool* inserted) {
+    if (2 * (size_ + 1) > keys_.size()) Grow();
+    for (size_t s = Slot(key);; s = (s + 1) & mask_) {
+      if (keys_[s] == key) {
+        *inserted = false;
+        return values_[s];
+      }
+      if (keys_[s] == kEmpty) {
+        keys_[s] = key;
+        values_[s] = value;
+        ++size_;
+        *inserted = true;
+        return value;
       }
     }
   }
+
+ private:
+  size_t Slot(int64_t key) const {
+    return static_cast<size_t>((static_cast<uint64_t>(key) * 0x9E3779B97F4A7C15ull) >> shift_);
+  }
+  void Grow() {
+    std::vector<int64_t> keys = std::move(keys_);
+    std::vector<int> values = std::move(values_);
+    Reset(keys.size());
+    bool inserted = false;
+    for (size_t i = 0; i < keys.size(); ++i) {
+      if (keys[i] != kEmpty) FindOrInsert(keys[i], values[i], &inserted);
+    }
+  }
+  std::vector<int64_t> keys_;
+  std::vector<int> values_;
+  size_t mask_ = 0, size_ = 0;
+  int shift_ = 64;
+};
+
+int64_t CellCoord(float v, float inv) { return static_cast<int64_t>(std::floor(v * inv)); }
+int64_t PackCell(int64_t x, int64_t y, int64_t z) {
+  return ((x + (1 << 20)) << 42) | ((y + (1 << 20)) << 21) | (z + (1 << 20));
+}
+
+// Uniform grid for fixed-radius neighbour queries (radius <= cell): the points sorted by cell
+// and a hash table from a cell to its run. A query visits its own cell, then only those of
+// the 26 neighbouring cells nearer than the radius (or the best distance so far); with
+// `exhaustive` it scans all 27 (the reference the pruning is checked and benchmarked
+// against). (PCL's FLANN trees enter an OpenMP region per query, which costs more than the
+// search itself on a loaded machine.)
+class PointGrid {
+ public:
+  void Build(const std::vector<Eigen::Vector3f>& pts, float cell, bool exhaustive = false) {
+    cell_ = cell;
+    inv_ = 1.0f / cell;
+    exhaustive_ = exhaustive;
+    std::vector<std::pair<int64_t, int>> keyed(pts.size());
+    for (size_t i = 0; i < pts.size(); ++i) {
+      keyed[i] = {PackCell(CellCoord(pts[i].x(), inv_), CellCoord(pts[i].y(), inv_),
+                           CellCoord(pts[i].z(), inv_)),
+                  static_cast<int>(i)};
+    }
+    std::sort(keyed.begin(), keyed.end());
+    sorted_.resize(pts.size());
+    index_.resize(pts.size());
+    runs_.clear();
+    table_.Reset(pts.size() / 4 + 1);
+    bool inserted = false;
+    for (size_t a = 0; a < keyed.size();) {
+      size_t b = a;
+      while (b < keyed.size() && keyed[b].first == keyed[a].first) ++b;
+      table_.FindOrInsert(keyed[a].first, static_cast<int>(runs_.size()), &inserted);
+      runs_.push_back({static_cast<int>(a), static_cast<int>(b)});
+      a = b;
+    }
+    for (size_t i = 0; i < keyed.size(); ++i) {
+      index_[i] = keyed[i].second;
+      sorted_[i] = pts[keyed[i].second];
+    }
+  }
+  float cell() const { return cell_; }
+  // Calls f(index, squared distance) for every point within sqrt(radius_sq) <= cell of p (and
+  // some farther ones).
+  template <typename F>
+  void ForWithin(const Eigen::Vector3f& p, float radius_sq, F&& f) const {
+    Visit(
+        p, [&](float gap_sq) { return gap_sq <= radius_sq; }, f);
+  }
+  // The nearest point within sqrt(max_sq) <= cell of p (-1 if none) and its squared distance.
   int Nearest(const Eigen::Vector3f& p, float max_sq, float* best_sq) const {
     int best = -1;
     float bsq = max_sq;
-    ForNear(p, [&](int i, float sq) {
-      if (sq <= bsq) best = i, bsq = sq;
-    });
+    Visit(
+        p, [&](float gap_sq) { return gap_sq <= bsq; },
+        [&](int i, float sq) {
+          if (sq <= bsq) best = i, bsq = sq;
+        });
     *best_sq = bsq;
     return best;
   }
+  // Calls scan(index, squared distance) for the points of p's cell, then of those of the 26
+  // neighbouring cells (faces, edges, corners) for which keep(squared distance from p to the
+  // cell) holds at the time.
+  template <typename Keep, typename Scan>
+  void Visit(const Eigen::Vector3f& p, Keep&& keep, Scan&& scan) const {
+    static constexpr int8_t kOrder[27][3] = {
+        {0, 0, 0},   {-1, 0, 0},  {1, 0, 0},   {0, -1, 0}, {0, 1, 0},   {0, 0, -1},   {0, 0, 1},
+        {-1, -1, 0}, {-1, 1, 0},  {1, -1, 0},  {1, 1, 0},  {-1, 0, -1}, {-1, 0, 1},   {1, 0, -1},
+        {1, 0, 1},   {0, -1, -1}, {0, -1, 1},  {0, 1, -1}, {0, 1, 1},   {-1, -1, -1}, {-1, -1, 1},
+        {-1, 1, -1}, {-1, 1, 1},  {1, -1, -1}, {1, -1, 1}, {1, 1, -1},  {1, 1, 1}};
+    const float s[3] = {p.x() * inv_, p.y() * inv_, p.z() * inv_};
+    int64_t c[3];
+    float gap_sq[3][3];  // [axis][offset + 1]: squared distance to that neighbour's slab
+    for (int a = 0; a < 3; ++a) {
+      c[a] = static_cast<int64_t>(std::floor(s[a]));
+      const float f = s[a] - static_cast<float>(c[a]);
+      gap_sq[a][0] = f * f * cell_ * cell_;
+      gap_sq[a][1] = 0;
+      gap_sq[a][2] = (1 - f) * (1 - f) * cell_ * cell_;
+    }
+    for (const auto& o : kOrder) {
+      if (!exhaustive_ && !keep(gap_sq[0][o[0] + 1] + gap_sq[1][o[1] + 1] + gap_sq[2][o[2] + 1]))
+        continue;
+      const int run = table_.Find(PackCell(c[0] + o[0], c[1] + o[1], c[2] + o[2]));
+      if (run < 0) continue;
+      for (int k = runs_[run].first; k < runs_[run].second; ++k)
+        scan(index_[k], (sorted_[k] - p).squaredNorm());
+    }
+  }
 
  private:
-  int64_t Coord(float v) const { return static_cast<int64_t>(std::floor(v * inv_)); }
-  static int64_t Pack(int64_t x, int64_t y, int64_t z) {
-    return ((x + (1 << 20)) << 42) | ((y + (1 << 20)) << 21) | (z + (1 << 20));
-  }
-  int64_t Key(const Eigen::Vector3f& p) const {
-    return Pack(Coord(p.x()), Coord(p.y()), Coord(p.z()));
-  }
-  const std::vector<Eigen::Vector3f>* pts_ = nullptr;
   float cell_ = 1, inv_ = 1;
-  std::unordered_map<int64_t, std::pair<int, int>> cells_;
-  std::vector<int> order_;
+  bool exhaustive_ = false;
+  CellTable table_;
+  std::vector<std::pair<int, int>> runs_;
+  std::vector<Eigen::Vector3f> sorted_;  // points in cell order
+  std::vector<int> index_;               // their indices in the input
 };
+
+// Centroid of the points in every voxel, as PCL's VoxelGrid computes it (voxels at integer
+// multiples of `voxel`, output ordered by voxel index x fastest), by a radix sort of the
+// points' voxel indices instead of PCL's comparison sort (a fraction of its cost on 300k
+// pixels).
+std::vector<Eigen::Vector3f> VoxelCentroids(const std::vector<Eigen::Vector3f>& pts, double voxel) {
+  if (pts.empty()) return {};
+  const float inv = static_cast<float>(1.0 / voxel);
+  Eigen::Vector3f lo = pts[0], hi = pts[0];
+  for (const Eigen::Vector3f& p : pts) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  int64_t base[3], size[3];
+  for (int a = 0; a < 3; ++a) {
+    base[a] = static_cast<int64_t>(std::floor(lo[a] * inv));
+    size[a] = static_cast<int64_t>(std::floor(hi[a] * inv)) - base[a] + 1;
+  }
+  auto index = [&](const Eigen::Vector3f& p) {
+    return static_cast<uint64_t>(static_cast<int64_t>(std::floor(p.x() * inv)) - base[0]) +
+           static_cast<uint64_t>(size[0]) *
+               (static_cast<uint64_t>(static_cast<int64_t>(std::floor(p.y() * inv)) - base[1]) +
+                static_cast<uint64_t>(size[1]) *
+                    static_cast<uint64_t>(static_cast<int64_t>(std::floor(p.z() * inv)) - base[2]));
+  };
+  // (voxel index, point) pairs sorted by index: LSD radix sort, 16 bits a pass, only as
+  // many passes as the largest index needs.
+  // (Scratch kept per thread: fresh multi-MB buffers per frame cost their page faults.)
+  const uint64_t cells = static_cast<uint64_t>(size[0]) * size[1] * size[2];
+  thread_local std::vector<std::pair<uint64_t, int>> keyed, tmp;
+  thread_local std::vector<size_t> start;
+  const size_t n = pts.size();
+  if (keyed.size() < n) keyed.resize(n), tmp.resize(n);  // only grown: no zero-filling
+  for (size_t i = 0; i < n; ++i) keyed[i] = {index(pts[i]), static_cast<int>(i)};
+  for (int shift = 0; shift < 64 && (cells - 1) >> shift; shift += 16) {
+    start.assign(65537, 0);
+    for (size_t i = 0; i < n; ++i) ++start[((keyed[i].first >> shift) & 0xffff) + 1];
+    for (size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
+    for (size_t i = 0; i < n; ++i) tmp[start[(keyed[i].first >> shift) & 0xffff]++] = keyed[i];
+    keyed.swap(tmp);
+  }
+  std::vector<Eigen::Vector3f> out;
+  for (size_t a = 0; a < n;) {
+    Eigen::Vector4f sum = Eigen::Vector4f::Zero();  // float sums, as PCL
+    size_t b = a;
+    for (; b < n && keyed[b].first == keyed[a].first; ++b) {
+      sum.head<3>() += pts[keyed[b].second];
+    }
+    out.push_back(sum.head<3>() / static_cast<float>(b - a));
+    a = b;
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -100,36 +250,24 @@ struct IcpCloud::Impl {
   std::vector<Level> levels;  // options.voxel_sizes_m order (coarse first)
   int valid_pixels = 0;
   double finest_voxel_m = 0;
+  IcpCloud::BuildTimes times;
 };
 
 namespace {
 
-using Cloud = pcl::PointCloud<pcl::PointXYZ>;
-
-// Every pixel with depth, back-projected (metres, camera frame).
-Cloud::Ptr PixelCloud(const DepthView& view, double max_depth_m, int* valid) {
+// Every pixel with depth, back-projected (metres, camera frame), into `pts`.
+void PixelPoints(const DepthView& view, double max_depth_m, std::vector<Eigen::Vector3f>* out) {
+  std::vector<Eigen::Vector3f>& pts = *out;
+  pts.clear();
   const Raster<float>& d = *view.depth_m;
-  const std::vector<Eigen::Vector2f> rays = PixelRays(view.intrinsics);
-  Cloud::Ptr cloud(new Cloud);
-  cloud->reserve(d.data.size());
+  const auto shared_rays = SharedPixelRays(view.intrinsics);
+  const std::vector<Eigen::Vector2f>& rays = *shared_rays;
+  pts.reserve(d.data.size());
   for (size_t i = 0; i < d.data.size(); ++i) {
     const float z = d.data[i];
     if (!(z > 0) || !std::isfinite(z) || (max_depth_m > 0 && z > max_depth_m)) continue;
-    cloud->push_back(pcl::PointXYZ(rays[i].x() * z, rays[i].y() * z, z));
+    pts.emplace_back(rays[i].x() * z, rays[i].y() * z, z);
   }
-  *valid = static_cast<int>(cloud->size());
-  return cloud;
-}
-
-Cloud::Ptr Voxelise(const Cloud::Ptr& in, double voxel_m) {
-  Cloud::Ptr out(new Cloud);
-  if (in->empty()) return out;
-  pcl::VoxelGrid<pcl::PointXYZ> grid;
-  grid.setInputCloud(in);
-  grid.setLeafSize(static_cast<float>(voxel_m), static_cast<float>(voxel_m),
-                   static_cast<float>(voxel_m));
-  grid.filter(*out);
-  return out;
 }
 
 // Twist (rotation w, translation v) -> rigid transform.
@@ -215,33 +353,31 @@ void IcpOptions::Write(ConfigWriter* w) const { WriteOptions(*this, w); }
 void IcpOptions::Check() const { CheckOptions(*this, "icp"); }
 namespace {
 
-std::vector<Eigen::Vector3f> ToVectors(const Cloud& c) {
-  std::vector<Eigen::Vector3f> v(c.size());
-  for (size_t i = 0; i < c.size(); ++i) v[i] = {c[i].x, c[i].y, c[i].z};
-  return v;
-}
-
 // Statistical outlier removal (as PCL's StatisticalOutlierRemoval): a point whose mean
 // distance to its k nearest neighbours exceeds the cloud's mean of that by more than `ratio`
-// standard deviations is dropped. Neighbours are searched within 3 voxels; a point with
-// fewer than k there counts them at 3 voxels (isolated points are the outliers we want).
-std::vector<Eigen::Vector3f> RemoveOutliers(const std::vector<Eigen::Vector3f>& pts, int k,
-                                            double ratio, double voxel) {
-  if (ratio <= 0 || static_cast<int>(pts.size()) <= k) return pts;
-  PointGrid grid;
-  grid.Build(&pts, static_cast<float>(3 * voxel));
-  const float far = static_cast<float>(3 * voxel);
+// standard deviations is dropped. Neighbours are searched within 3 voxels (`grid`'s cell is at
+// least that); a point with fewer than k there counts them at 3 voxels (isolated points are
+// the outliers we want). Returns which points are kept.
+std::vector<char> KeptAfterOutliers(const std::vector<Eigen::Vector3f>& pts, const PointGrid& grid,
+                                    int k, double ratio, double voxel) {
+  std::vector<char> kept(pts.size(), 1);
+  if (ratio <= 0 || static_cast<int>(pts.size()) <= k) return kept;
+  const float far = static_cast<float>(3 * voxel), far_sq = far * far;
   std::vector<double> mean(pts.size());
-  std::vector<float> d;
+  std::vector<float> top(k);  // the k smallest squared distances so far, ascending
   for (size_t i = 0; i < pts.size(); ++i) {
-    d.clear();
-    grid.ForNear(pts[i], [&](int j, float sq) {
-      if (j != static_cast<int>(i) && sq <= far * far) d.push_back(std::sqrt(sq));
-    });
-    while (static_cast<int>(d.size()) < k) d.push_back(far);
-    std::partial_sort(d.begin(), d.begin() + k, d.end());
-    double s = 0;
-    for (int q = 0; q < k; ++q) s += d[q];
+    int have = 0;
+    // Cells farther than the k-th nearest so far cannot hold one of the k nearest.
+    grid.Visit(
+        pts[i], [&](float gap_sq) { return gap_sq <= (have == k ? top[k - 1] : far_sq); },
+        [&](int j, float sq) {
+          if (j == static_cast<int>(i) || sq > far_sq || (have == k && sq >= top[k - 1])) return;
+          int q = have < k ? have++ : k - 1;
+          for (; q > 0 && top[q - 1] > sq; --q) top[q] = top[q - 1];
+          top[q] = sq;
+        });
+    double s = (k - have) * static_cast<double>(far);
+    for (int q = 0; q < have; ++q) s += std::sqrt(top[q]);
     mean[i] = s / k;
   }
   double m = 0, m2 = 0;
@@ -249,33 +385,48 @@ std::vector<Eigen::Vector3f> RemoveOutliers(const std::vector<Eigen::Vector3f>& 
   m /= mean.size();
   const double sd = std::sqrt(std::max(0.0, m2 / mean.size() - m * m));
   const double limit = m + ratio * sd;
-  std::vector<Eigen::Vector3f> kept;
-  kept.reserve(pts.size());
-  for (size_t i = 0; i < pts.size(); ++i) {
-    if (mean[i] <= limit) kept.push_back(pts[i]);
-  }
+  for (size_t i = 0; i < pts.size(); ++i) kept[i] = mean[i] <= limit;
   return kept;
 }
 
 }  // namespace
 
 IcpCloud::IcpCloud(const DepthView& view, const IcpOptions& options) : impl_(new Impl) {
-  const Cloud::Ptr pixels = PixelCloud(view, options.max_depth_m, &impl_->valid_pixels);
+  const double t0 = ThreadCpuMs();
+  thread_local std::vector<Eigen::Vector3f> pixels;  // scratch, as in VoxelCentroids
+  PixelPoints(view, options.max_depth_m, &pixels);
+  impl_->valid_pixels = static_cast<int>(pixels.size());
   const double finest =
       *std::min_element(options.voxel_sizes_m.begin(), options.voxel_sizes_m.end());
+  const double coarsest =
+      *std::max_element(options.voxel_sizes_m.begin(), options.voxel_sizes_m.end());
   double fine_voxel = finest;
-  Cloud::Ptr fine = Voxelise(pixels, fine_voxel);
-  if (static_cast<int>(fine->size()) > options.max_points) {
-    fine_voxel *= std::sqrt(double(fine->size()) / options.max_points);
-    fine = Voxelise(pixels, fine_voxel);
+  std::vector<Eigen::Vector3f> fine = VoxelCentroids(pixels, fine_voxel);
+  if (static_cast<int>(fine.size()) > options.max_points) {
+    fine_voxel *= std::sqrt(double(fine.size()) / options.max_points);
+    fine = VoxelCentroids(pixels, fine_voxel);
   }
   impl_->finest_voxel_m = fine_voxel;
-  const std::vector<Eigen::Vector3f> surface_pts = RemoveOutliers(
-      ToVectors(*fine), options.outlier_neighbours, options.outlier_std_ratio, fine_voxel);
+  const double t1 = ThreadCpuMs();
+  // One neighbour grid over the finest points serves the outlier test (3 voxels) and every
+  // level's normals (the normal radius, at least the level's voxel).
+  PointGrid near_grid;
+  near_grid.Build(fine,
+                  static_cast<float>(std::max(
+                      {3 * fine_voxel, options.normal_radius_m, std::max(coarsest, fine_voxel)})),
+                  options.exhaustive_search);
+  const std::vector<char> kept = KeptAfterOutliers(fine, near_grid, options.outlier_neighbours,
+                                                   options.outlier_std_ratio, fine_voxel);
+  const double t2 = ThreadCpuMs();
+  std::vector<Eigen::Vector3f> surface;
+  surface.reserve(fine.size());
+  pcl::PointCloud<pcl::PointXYZ> fine_cloud;  // for PCL's plane fit
+  fine_cloud.reserve(fine.size());
+  for (size_t i = 0; i < fine.size(); ++i) {
+    fine_cloud.push_back(pcl::PointXYZ(fine[i].x(), fine[i].y(), fine[i].z()));
+    if (kept[i]) surface.push_back(fine[i]);
+  }
   impl_->levels.reserve(options.voxel_sizes_m.size());  // levels never move once placed
-  Cloud::Ptr surface(new Cloud);
-  for (const Eigen::Vector3f& p : surface_pts)
-    surface->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
   for (double voxel : options.voxel_sizes_m) {
     Impl::Level level;
     level.voxel_m = std::max(voxel, fine_voxel);
@@ -283,42 +434,35 @@ IcpCloud::IcpCloud(const DepthView& view, const IcpOptions& options) : impl_(new
       // Coarsened onto the previous level: the same points (RefinePose skips it).
       level.p = impl_->levels.back().p;
       level.n = impl_->levels.back().n;
-      impl_->levels.push_back(std::move(level));
-      Impl::Level& placed = impl_->levels.back();
-      placed.grid.Build(&placed.p,
-                        static_cast<float>(options.correspondence_factor * placed.voxel_m));
-      continue;
+    } else {
+      const std::vector<Eigen::Vector3f> pts =
+          voxel <= fine_voxel ? surface : VoxelCentroids(surface, voxel);
+      // Normals: PCL's PCA plane fit (computePointNormal) of the surface points within the
+      // radius, oriented towards the camera.
+      const double radius = std::max(options.normal_radius_m, level.voxel_m);
+      const float r2 = static_cast<float>(radius * radius);
+      pcl::Indices near;
+      for (const Eigen::Vector3f& p : pts) {
+        near.clear();
+        near_grid.ForWithin(p, r2, [&](int j, float sq) {
+          if (sq <= r2 && kept[j]) near.push_back(j);
+        });
+        if (near.size() < 5) continue;
+        Eigen::Vector4f plane;
+        float curvature = 0;
+        if (!pcl::computePointNormal(fine_cloud, near, plane, curvature)) continue;
+        Eigen::Vector3f n = plane.head<3>();
+        if (!n.allFinite() || !(n.squaredNorm() > 0.5f)) continue;
+        if (n.dot(p) > 0) n = -n;
+        level.p.push_back(p);
+        level.n.push_back(n.normalized());
+      }
     }
-    const Cloud::Ptr pts = voxel <= fine_voxel ? surface : Voxelise(surface, voxel);
-    // Normals: PCL's PCA plane fit (computePointNormal) of the surface points within the
-    // radius, oriented towards the camera.
-    const double radius = std::max(options.normal_radius_m, level.voxel_m);
-    PointGrid grid;
-    grid.Build(&surface_pts, static_cast<float>(radius));
-    const float r2 = static_cast<float>(radius * radius);
-    pcl::Indices near;
-    for (size_t i = 0; i < pts->size(); ++i) {
-      const Eigen::Vector3f p((*pts)[i].x, (*pts)[i].y, (*pts)[i].z);
-      near.clear();
-      grid.ForNear(p, [&](int j, float sq) {
-        if (sq <= r2) near.push_back(j);
-      });
-      if (near.size() < 5) continue;
-      Eigen::Vector4f plane;
-      float curvature = 0;
-      if (!pcl::computePointNormal(*surface, near, plane, curvature)) continue;
-      Eigen::Vector3f n = plane.head<3>();
-      if (!n.allFinite() || !(n.squaredNorm() > 0.5f)) continue;
-      if (n.dot(p) > 0) n = -n;
-      level.p.push_back(p);
-      level.n.push_back(n.normalized());
-    }
+    level.grid.Build(level.p, static_cast<float>(options.correspondence_factor * level.voxel_m),
+                     options.exhaustive_search);
     impl_->levels.push_back(std::move(level));
-    // The grid points into the level's own vector: build it where the level lives.
-    Impl::Level& placed = impl_->levels.back();
-    placed.grid.Build(&placed.p,
-                      static_cast<float>(options.correspondence_factor * placed.voxel_m));
   }
+  impl_->times = {t1 - t0, t2 - t1, ThreadCpuMs() - t2};
 }
 
 IcpCloud::~IcpCloud() = default;
@@ -327,6 +471,7 @@ IcpCloud& IcpCloud::operator=(IcpCloud&&) noexcept = default;
 size_t IcpCloud::levels() const { return impl_->levels.size(); }
 int IcpCloud::points(size_t level) const { return static_cast<int>(impl_->levels[level].p.size()); }
 int IcpCloud::valid_pixels() const { return impl_->valid_pixels; }
+IcpCloud::BuildTimes IcpCloud::build_times() const { return impl_->times; }
 double IcpCloud::voxel_m(size_t level) const { return impl_->levels[level].voxel_m; }
 void IcpCloud::LevelPoints(size_t level, std::vector<Eigen::Vector3f>* points,
                            std::vector<Eigen::Vector3f>* normals) const {
@@ -352,9 +497,17 @@ IcpResult RefinePose(const IcpCloud& labelled, const IcpCloud& target,
     return res;
   }
   Eigen::Matrix4d pose = initial;
+  auto same_as_previous = [&](size_t k) {
+    return k > 0 && ll[k].voxel_m == ll[k - 1].voxel_m && tl[k].voxel_m == tl[k - 1].voxel_m;
+  };
+  size_t last = ll.size() - 1;
+  while (last > 0 && same_as_previous(last)) --last;
   for (size_t k = 0; k < ll.size(); ++k) {
     const double voxel = ll[k].voxel_m;
-    if (k > 0 && ll[k].voxel_m == ll[k - 1].voxel_m && tl[k].voxel_m == tl[k - 1].voxel_m) continue;
+    if (same_as_previous(k)) continue;
+    // Converged when a step moves less than this (rad, m): a coarse level only has to bring
+    // the pose within reach of the next one (6 mdeg, 0.1 mm); the last level 1 mdeg, 20 um.
+    const double step_limit = k == last ? 2e-5 : 1e-4;
     if (static_cast<int>(ll[k].p.size()) < options.min_points ||
         static_cast<int>(tl[k].p.size()) < options.min_points) {
       char buf[160];
@@ -385,7 +538,7 @@ IcpResult RefinePose(const IcpCloud& labelled, const IcpCloud& target,
         return res;
       }
       pose = ExpSe3(xi) * pose;
-      if (xi.head<3>().norm() < 1e-5 && xi.tail<3>().norm() < 1e-5) break;  // 0.6 mdeg, 10 um
+      if (xi.head<3>().norm() < step_limit && xi.tail<3>().norm() < step_limit) break;
     }
   }
   // Re-orthonormalise, then measure the final fit on the finest level (unweighted).

@@ -34,6 +34,10 @@ struct IcpOptions {
   double max_correction_deg = 2.0;  // idem, rotation
   int min_points = 200;             // fewer points on a level: ICP is not attempted
   double max_depth_m = 0.0;         // points farther are dropped; 0 = keep all
+  // Not a config key: neighbour searches scan all 27 grid cells around a query instead of
+  // only those nearer than the search radius (the same results, slower; the reference of
+  // tests and of bingrasp-bench-reproject).
+  bool exhaustive_search = false;
 
   void Declare(OptionTable* table);  // the one declaration of every key (icp.cpp)
   static IcpOptions FromConfig(const ConfigMap& config);  // strict
@@ -50,8 +54,14 @@ class IcpCloud {
   IcpCloud(IcpCloud&&) noexcept;
   IcpCloud& operator=(IcpCloud&&) noexcept;
   size_t levels() const;
-  int points(size_t level) const;      // points with a normal on that level
-  int valid_pixels() const;            // pixels with depth that went into the cloud
+  int points(size_t level) const;  // points with a normal on that level
+  int valid_pixels() const;        // pixels with depth that went into the cloud
+  // Thread CPU ms the construction spent (for benchmarks): voxel centroids of the pixels,
+  // outlier removal, every level's normals and search grid.
+  struct BuildTimes {
+    double voxel_ms = 0, outlier_ms = 0, normal_ms = 0;
+  };
+  BuildTimes build_times() const;
   double voxel_m(size_t level) const;  // after any coarsening for max_points
   // Points and normals of a level (camera frame), e.g. to run another ICP on the same clouds.
   void LevelPoints(size_t level, std::vector<Eigen::Vector3f>* points,

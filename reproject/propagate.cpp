@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "formats/config.h"
 #include "formats/error.h"
@@ -150,6 +151,24 @@ std::vector<Eigen::Vector2f> PixelRays(const CameraIntrinsics& in) {
   return rays;
 }
 
+std::shared_ptr<const std::vector<Eigen::Vector2f>> SharedPixelRays(const CameraIntrinsics& in) {
+  // Per thread, the rays of the last two cameras: every frame of a capture has the same one,
+  // and a fresh 2.4 MB table per call costs its page faults.
+  struct Entry {
+    CameraIntrinsics in;
+    std::shared_ptr<const std::vector<Eigen::Vector2f>> rays;
+  };
+  thread_local Entry cache[2];
+  for (Entry& e : cache) {
+    if (e.rays && e.in.width == in.width && e.in.height == in.height && e.in.K == in.K &&
+        e.in.distortion == in.distortion)
+      return e.rays;
+  }
+  cache[1] = std::move(cache[0]);
+  cache[0] = {in, std::make_shared<const std::vector<Eigen::Vector2f>>(PixelRays(in))};
+  return cache[0].rays;
+}
+
 Eigen::Vector2d ProjectDistorted(const CameraIntrinsics& in, const Eigen::Vector3d& p) {
   double x = p.x() / p.z(), y = p.y() / p.z();
   if (HasDistortion(in)) {
@@ -195,6 +214,61 @@ uint16_t RotateAngleBits(uint16_t bits, const CameraIntrinsics& labelled, double
 
 namespace {
 
+// Pixel position of camera-frame points (z > 0) in a camera, distortion applied.
+struct Projector {
+  explicit Projector(const CameraIntrinsics& in)
+      : in(in),
+        distorted(HasDistortion(in)),
+        fx(in.fx()),
+        fy(in.fy()),
+        cx(in.cx()),
+        cy(in.cy()),
+        skew(in.K(0, 1)) {}
+  void operator()(const Eigen::Vector3f& p, double* qx, double* qy) const {
+    if (distorted) {
+      const Eigen::Vector2d q = ProjectDistorted(in, p.cast<double>());
+      *qx = q.x();
+      *qy = q.y();
+    } else {
+      const float x = p.x() / p.z(), y = p.y() / p.z();
+      *qx = fx * x + skew * y + cx;
+      *qy = fy * y + cy;
+    }
+  }
+  const CameraIntrinsics& in;
+  bool distorted;
+  float fx, fy, cx, cy, skew;
+};
+
+// The labelled pixels a target point projected at (qx, qy) may take, nearest first: the
+// nearest of the 2x2 around it, then the two edge neighbours (closer axis first), then the
+// diagonal; or only the nearest pixel. Returns how many (inside the image).
+int Candidates(double qx, double qy, int lw, int lh, bool search_2x2, int cand_u[4],
+               int cand_v[4]) {
+  if (!search_2x2) {
+    cand_u[0] = std::clamp(static_cast<int>(std::lround(qx)), 0, lw - 1);
+    cand_v[0] = std::clamp(static_cast<int>(std::lround(qy)), 0, lh - 1);
+    return 1;
+  }
+  int n = 0;
+  const int u0 = static_cast<int>(std::floor(qx)), v0 = static_cast<int>(std::floor(qy));
+  const double fu = qx - u0, fv = qy - v0;
+  const int order_u[2] = {fu < 0.5 ? u0 : u0 + 1, fu < 0.5 ? u0 + 1 : u0};
+  const int order_v[2] = {fv < 0.5 ? v0 : v0 + 1, fv < 0.5 ? v0 + 1 : v0};
+  const bool u_closer = std::abs(fu - 0.5) < std::abs(fv - 0.5);
+  const int pick[4][2] = {
+      {0, 0}, {u_closer ? 1 : 0, u_closer ? 0 : 1}, {u_closer ? 0 : 1, u_closer ? 1 : 0}, {1, 1}};
+  for (const auto& p : pick) {
+    const int cu = order_u[p[0]], cv = order_v[p[1]];
+    if (cu >= 0 && cv >= 0 && cu < lw && cv < lh) {
+      cand_u[n] = cu;
+      cand_v[n] = cv;
+      ++n;
+    }
+  }
+  return n;
+}
+
 // Forward check of the labelled frame's surface: a labelled pixel with depth is covered when
 // its point lands inside the target image in front of the camera and the target's measured
 // depth at the nearest pixel agrees within tau (the target sees that surface).
@@ -204,7 +278,8 @@ void MeasureCoverage(const DepthView& labelled, const DepthView& target,
   const CameraIntrinsics& ti = target.intrinsics;
   const Raster<float>& ld = *labelled.depth_m;
   const Raster<float>& td = *target.depth_m;
-  const std::vector<Eigen::Vector2f> rays = PixelRays(labelled.intrinsics);
+  const auto shared_rays = SharedPixelRays(labelled.intrinsics);
+  const std::vector<Eigen::Vector2f>& rays = *shared_rays;
   const Eigen::Matrix3f r = target_from_labelled.topLeftCorner<3, 3>().cast<float>();
   const Eigen::Vector3f t = target_from_labelled.topRightCorner<3, 1>().cast<float>();
   const bool distorted = HasDistortion(ti);
@@ -247,16 +322,14 @@ PropagationResult PropagateLabels(const DepthView& labelled, const LabelSet& lab
   PropagationStats& st = result.stats;
   st.pixels = static_cast<int64_t>(tw) * th;
 
-  const std::vector<Eigen::Vector2f> target_rays = PixelRays(ti);
-  std::vector<Eigen::Vector2f> labelled_rays;
-  auto ensure_labelled_rays = [&]() {
-    if (labelled_rays.empty()) labelled_rays = PixelRays(li);
-  };
+  const auto shared_target_rays = SharedPixelRays(ti);
+  const auto shared_labelled_rays = SharedPixelRays(li);
+  const std::vector<Eigen::Vector2f>& target_rays = *shared_target_rays;
+  const std::vector<Eigen::Vector2f>& labelled_rays = *shared_labelled_rays;
   const Eigen::Matrix4d target_from_labelled = InverseRigid(labelled_from_target);
   const Eigen::Matrix3f r = labelled_from_target.topLeftCorner<3, 3>().cast<float>();
   const Eigen::Vector3f t = labelled_from_target.topRightCorner<3, 1>().cast<float>();
-  const bool distorted = HasDistortion(li);
-  const float fx = li.fx(), fy = li.fy(), cx = li.cx(), cy = li.cy(), skew = li.K(0, 1);
+  const Projector project(li);
 
   // Copies labelled pixel `src` (labelled-frame point p_l) into target pixel `dst`.
   auto copy_labels = [&](size_t src, size_t dst, int su, int sv) {
@@ -264,7 +337,6 @@ PropagationResult PropagateLabels(const DepthView& labelled, const LabelSet& lab
     if (!labels.finger.empty()) result.labels.finger.data[dst] = labels.finger.data[src];
     if (!labels.material.empty()) result.labels.material.data[dst] = labels.material.data[src];
     if (!labels.finger_angles.empty() && labels.finger_angles.data[src] != 0) {
-      ensure_labelled_rays();
       const Eigen::Vector2f& ray = labelled_rays[src];
       const double z = ld.data[src];
       const Eigen::Vector3d p_l(ray.x() * z, ray.y() * z, z);
@@ -293,46 +365,15 @@ PropagationResult PropagateLabels(const DepthView& labelled, const LabelSet& lab
         continue;
       }
       double qx, qy;
-      if (distorted) {
-        const Eigen::Vector2d q = ProjectDistorted(li, p_l.cast<double>());
-        qx = q.x();
-        qy = q.y();
-      } else {
-        const float x = p_l.x() / p_l.z(), y = p_l.y() / p_l.z();
-        qx = fx * x + skew * y + cx;
-        qy = fy * y + cy;
-      }
+      project(p_l, &qx, &qy);
       if (!(qx >= -0.5 && qy >= -0.5 && qx < lw - 0.5 && qy < lh - 0.5)) {
         fate = static_cast<uint8_t>(PixelFate::kOutsideView);
         ++st.outside_view;
         continue;
       }
       // Candidate labelled pixels, nearest first.
-      int cand_u[4], cand_v[4], n = 0;
-      if (options.search_2x2) {
-        const int u0 = static_cast<int>(std::floor(qx)), v0 = static_cast<int>(std::floor(qy));
-        const double fu = qx - u0, fv = qy - v0;
-        const int order_u[2] = {fu < 0.5 ? u0 : u0 + 1, fu < 0.5 ? u0 + 1 : u0};
-        const int order_v[2] = {fv < 0.5 ? v0 : v0 + 1, fv < 0.5 ? v0 + 1 : v0};
-        // Nearest, then the two edge neighbours (closer axis first), then the diagonal.
-        const bool u_closer = std::abs(fu - 0.5) < std::abs(fv - 0.5);
-        const int pick[4][2] = {{0, 0},
-                                {u_closer ? 1 : 0, u_closer ? 0 : 1},
-                                {u_closer ? 0 : 1, u_closer ? 1 : 0},
-                                {1, 1}};
-        for (const auto& p : pick) {
-          const int cu = order_u[p[0]], cv = order_v[p[1]];
-          if (cu >= 0 && cv >= 0 && cu < lw && cv < lh) {
-            cand_u[n] = cu;
-            cand_v[n] = cv;
-            ++n;
-          }
-        }
-      } else {
-        cand_u[0] = std::clamp(static_cast<int>(std::lround(qx)), 0, lw - 1);
-        cand_v[0] = std::clamp(static_cast<int>(std::lround(qy)), 0, lh - 1);
-        n = 1;
-      }
+      int cand_u[4], cand_v[4];
+      const int n = Candidates(qx, qy, lw, lh, options.search_2x2, cand_u, cand_v);
       const float tau = static_cast<float>(options.Tau(p_l.z()));
       int best = -1;
       float residual = -1;
@@ -353,7 +394,6 @@ PropagationResult PropagateLabels(const DepthView& labelled, const LabelSet& lab
             have_target_normal = true;
           }
           if (n_t_in_l.squaredNorm() > 0) {
-            ensure_labelled_rays();
             const Eigen::Vector3f n_l =
                 NormalAt(li, labelled_rays, ld, cand_u[c], cand_v[c], options).cast<float>();
             if (n_l.squaredNorm() > 0 && n_l.dot(n_t_in_l) < cos_normal) continue;
@@ -386,7 +426,6 @@ PropagationResult PropagateLabels(const DepthView& labelled, const LabelSet& lab
   if (options.splat_missing_depth) {
     // Forward splat: each labelled point lands on its nearest target pixel; the nearest point
     // wins (z-buffer). Only pixels without target depth are filled.
-    ensure_labelled_rays();
     const Eigen::Matrix3f rt = target_from_labelled.topLeftCorner<3, 3>().cast<float>();
     const Eigen::Vector3f tt = target_from_labelled.topRightCorner<3, 1>().cast<float>();
     std::vector<float> zbuf(static_cast<size_t>(tw) * th, std::numeric_limits<float>::infinity());
@@ -427,6 +466,44 @@ PropagationResult PropagateLabels(const DepthView& labelled, const LabelSet& lab
     st.median_abs_residual_m = *mid;
   }
   return result;
+}
+
+DepthAgreementCounts CountDepthAgreement(const DepthView& labelled, const DepthView& target,
+                                         const Eigen::Matrix4d& labelled_from_target,
+                                         const PropagationOptions& options) {
+  const CameraIntrinsics& li = labelled.intrinsics;
+  const Raster<float>& ld = *labelled.depth_m;
+  const Raster<float>& td = *target.depth_m;
+  const int lw = li.width, lh = li.height;
+  const auto shared_rays = SharedPixelRays(target.intrinsics);
+  const std::vector<Eigen::Vector2f>& target_rays = *shared_rays;
+  const Eigen::Matrix3f r = labelled_from_target.topLeftCorner<3, 3>().cast<float>();
+  const Eigen::Vector3f t = labelled_from_target.topRightCorner<3, 1>().cast<float>();
+  const Projector project(li);
+  DepthAgreementCounts counts;
+  for (size_t i = 0; i < td.data.size(); ++i) {
+    const float z = td.data[i];
+    if (!(z > 0)) continue;
+    const Eigen::Vector2f& ray = target_rays[i];
+    const Eigen::Vector3f p_l = r * Eigen::Vector3f(ray.x() * z, ray.y() * z, z) + t;
+    if (!(p_l.z() > 1e-6f)) continue;
+    double qx, qy;
+    project(p_l, &qx, &qy);
+    if (!(qx >= -0.5 && qy >= -0.5 && qx < lw - 0.5 && qy < lh - 0.5)) continue;
+    int cand_u[4], cand_v[4];
+    const int n = Candidates(qx, qy, lw, lh, options.search_2x2, cand_u, cand_v);
+    const float tau = static_cast<float>(options.Tau(p_l.z()));
+    bool seen = false, agrees = false;
+    for (int c = 0; c < n && !agrees; ++c) {
+      const float d = ld.data[static_cast<size_t>(cand_v[c]) * lw + cand_u[c]];
+      if (!(d > 0)) continue;
+      seen = true;
+      agrees = std::abs(p_l.z() - d) <= tau;
+    }
+    counts.compared += seen;
+    counts.agreed += agrees;
+  }
+  return counts;
 }
 
 }  // namespace bingrasp

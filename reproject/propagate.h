@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include "formats/camera.h"
@@ -97,6 +98,18 @@ PropagationResult PropagateLabels(const DepthView& labelled, const LabelSet& lab
                                   const Eigen::Matrix4d& labelled_from_target,
                                   const PropagationOptions& options);
 
+// Only the depth test of PropagateLabels (its stats' compared and agreed, no normal test, no
+// splatting), without labels, fates, coverage or residuals: what deciding between two poses
+// needs, at a fraction of the cost.
+struct DepthAgreementCounts {
+  int64_t compared = 0;
+  int64_t agreed = 0;
+  double share() const { return compared > 0 ? double(agreed) / double(compared) : 0.0; }
+};
+DepthAgreementCounts CountDepthAgreement(const DepthView& labelled, const DepthView& target,
+                                         const Eigen::Matrix4d& labelled_from_target,
+                                         const PropagationOptions& options);
+
 // Maps an angle bitmask at labelled pixel (u, v) (3D point p_in_labelled, surface normal
 // n_in_labelled, zero if unknown) to the target frame's bins.
 uint16_t RotateAngleBits(uint16_t bits, const CameraIntrinsics& labelled, double u, double v,
@@ -107,6 +120,9 @@ uint16_t RotateAngleBits(uint16_t bits, const CameraIntrinsics& labelled, double
 // Undistorted normalised ray (x/z, y/z) of every pixel, row-major (K^-1 [u v 1] when there
 // is no distortion).
 std::vector<Eigen::Vector2f> PixelRays(const CameraIntrinsics& intrinsics);
+// The same, shared: a per-thread cache of the last two cameras' tables.
+std::shared_ptr<const std::vector<Eigen::Vector2f>> SharedPixelRays(
+    const CameraIntrinsics& intrinsics);
 // Pixel of a camera-frame point with the intrinsics' distortion applied (z > 0).
 Eigen::Vector2d ProjectDistorted(const CameraIntrinsics& intrinsics, const Eigen::Vector3d& p);
 

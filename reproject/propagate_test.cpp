@@ -319,6 +319,39 @@ TEST(Propagate, MissingDepthIgnoredOrSplatted) {
   EXPECT_GE(double(correct) / filled, 0.98);
 }
 
+// The acceptance check's depth test alone gives PropagateLabels' compared / agreed, with and
+// without the 2x2 search, at a wrong pose and with missing depth.
+TEST(Propagate, DepthAgreementCountsMatchPropagation) {
+  const SyntheticView& l = Labelled();
+  const SyntheticView t = F().Render(LookAt(Eye(20, 50, 0.75), kLookAt));
+  Raster<float> holes = t.depth_m;
+  for (int v = 0; v < holes.height; ++v) {
+    for (int u = 0; u < holes.width; ++u) {
+      if (v % 3 == 0 || u % 4 == 0) holes.at(u, v) = 0;
+    }
+  }
+  const Eigen::Matrix4d truth = LabelledFromTarget(l, t.world_from_cam);
+  Eigen::Matrix4d off = Eigen::Matrix4d::Identity();  // 1.5 deg, 10 mm
+  off.topLeftCorner<3, 3>() =
+      Eigen::AngleAxisd(1.5 * kPi / 180, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  off.topRightCorner<3, 1>() = Eigen::Vector3d(0.006, -0.008, 0.0);
+  for (const Raster<float>* d : std::vector<const Raster<float>*>{&t.depth_m, &holes}) {
+    for (const Eigen::Matrix4d& pose : {truth, Eigen::Matrix4d(truth * off)}) {
+      for (bool search : {true, false}) {
+        PropagationOptions o;
+        o.search_2x2 = search;
+        const DepthAgreementCounts c = CountDepthAgreement(View(l), {t.intrinsics, d}, pose, o);
+        o.max_normal_angle_deg = 0;
+        const PropagationStats s =
+            PropagateLabels(View(l), LabelSet{}, {t.intrinsics, d}, pose, o).stats;
+        EXPECT_GT(c.compared, 10000);
+        EXPECT_EQ(c.compared, s.compared);
+        EXPECT_EQ(c.agreed, s.agreed);
+      }
+    }
+  }
+}
+
 TEST(Propagate, IcpRestoresAgreementUnderPoseNoise) {
   const SyntheticView& l = Labelled();
   RandomStream rng(7, 0, "reproject pose noise");

@@ -78,7 +78,9 @@ TEST(RealData, SevenScenesRefinementNeverMakesAFrameWorse) {
     for (const FrameReport& f : r.frames) {
       if (f.is_labelled) continue;
       const double agree = double(f.stats.agreed) / f.stats.compared;
-      if (mode == RefineMode::kPairwise) EXPECT_TRUE(f.refinement.attempted) << f.name;
+      if (mode == RefineMode::kPairwise) {
+        EXPECT_TRUE(f.refinement.attempted) << f.name;
+      }
       if (f.refinement.accepted) {
         ++accepted;
         EXPECT_GT(f.refinement.agreement_after, f.refinement.agreement_before) << f.name;

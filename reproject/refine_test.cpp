@@ -136,6 +136,16 @@ class Tool : public ::testing::Test {
 
 // ---- 1. ICP sampling on sparse depth -------------------------------------------------------
 
+// Depth with every 3rd row and every 4th column missing.
+Raster<float> WithMissingRowsAndColumns(Raster<float> depth) {
+  for (int v = 0; v < depth.height; ++v) {
+    for (int u = 0; u < depth.width; ++u) {
+      if (v % 3 == 0 || u % 4 == 0) depth.at(u, v) = 0;
+    }
+  }
+  return depth;
+}
+
 TEST(IcpSampling, MissingRowsAndColumnsKeepPointsAndPose) {
   const SyntheticScene scene = SyntheticScene::Default();
   const CameraIntrinsics in = SyntheticIntrinsics();
@@ -144,12 +154,7 @@ TEST(IcpSampling, MissingRowsAndColumnsKeepPointsAndPose) {
       RenderSyntheticView(scene, in, LookAt({0.1, -0.38, 0.58}, {0, 0.02, 0.03}));
   // Every 3rd row and 4th column missing, as a structured-light sensor's pattern: the old
   // sampler (all four neighbours 8 px away needed) kept almost nothing of such depth.
-  Raster<float> holes = t.depth_m;
-  for (int v = 0; v < holes.height; ++v) {
-    for (int u = 0; u < holes.width; ++u) {
-      if (v % 3 == 0 || u % 4 == 0) holes.at(u, v) = 0;
-    }
-  }
+  const Raster<float> holes = WithMissingRowsAndColumns(t.depth_m);
   IcpOptions o;
   o.max_points = 200000;  // no coarsening: both clouds on the same 5 mm voxels
   const IcpCloud full({in, &t.depth_m}, o), sparse({in, &holes}, o), lc({in, &l.depth_m}, o);
@@ -172,6 +177,51 @@ TEST(IcpSampling, MissingRowsAndColumnsKeepPointsAndPose) {
   EXPECT_LT(r.rms_m, 0.001);
   EXPECT_GT(r.correspondences, r.points_used / 2);
   EXPECT_LE(r.rms_m, o.correspondence_factor * r.finest_voxel_m);
+}
+
+// The pruned neighbour search (only the grid cells nearer than the radius or the best so
+// far) finds what the scan of all 27 cells finds: the same clouds (voxel centroids, outlier
+// removal, normals) and the same registration, on full depth and on depth with holes.
+TEST(IcpSampling, PrunedSearchFindsWhatTheExhaustiveScanFinds) {
+  const SyntheticScene scene = SyntheticScene::Default();
+  const CameraIntrinsics in = SyntheticIntrinsics();
+  const SyntheticView l = RenderSyntheticView(scene, in, LookAt({0, -0.4, 0.57}, {0, 0.02, 0.03}));
+  const SyntheticView t =
+      RenderSyntheticView(scene, in, LookAt({0.08, -0.39, 0.58}, {0, 0.02, 0.03}));
+  const Raster<float> holes = WithMissingRowsAndColumns(t.depth_m);
+  for (int max_points : {20000, 200000}) {  // with and without coarsening
+    IcpOptions pruned;
+    pruned.max_points = max_points;
+    IcpOptions exhaustive = pruned;
+    exhaustive.exhaustive_search = true;
+    const IcpCloud lp({in, &l.depth_m}, pruned), le({in, &l.depth_m}, exhaustive);
+    for (const Raster<float>* d : std::vector<const Raster<float>*>{&t.depth_m, &holes}) {
+      const IcpCloud tp({in, d}, pruned), te({in, d}, exhaustive);
+      ASSERT_EQ(tp.levels(), te.levels());
+      for (size_t k = 0; k < tp.levels(); ++k) {
+        std::vector<Eigen::Vector3f> pp, pn, ep, en;
+        tp.LevelPoints(k, &pp, &pn);
+        te.LevelPoints(k, &ep, &en);
+        ASSERT_EQ(pp.size(), ep.size()) << "level " << k;
+        ASSERT_GT(pp.size(), 1000u);
+        for (size_t i = 0; i < pp.size(); ++i) {
+          ASSERT_EQ(pp[i], ep[i]) << i;
+          ASSERT_LT((pn[i] - en[i]).norm(), 1e-5f) << i;  // PCA of the same set, other order
+        }
+      }
+      RandomStream rng(5, max_points, "pruned search");
+      const Eigen::Matrix4d truth = InverseRigid(l.world_from_cam) * t.world_from_cam;
+      const Eigen::Matrix4d given = truth * Noise(0.5, 0.003, &rng);
+      const IcpResult rp = RefinePose(lp, tp, given, pruned);
+      const IcpResult re = RefinePose(le, te, given, exhaustive);
+      ASSERT_TRUE(rp.accepted) << rp.message;
+      const Eigen::Matrix4d diff = InverseRigid(re.refined) * rp.refined;
+      EXPECT_LT((diff.topRightCorner<3, 1>().norm()), 1e-5);
+      EXPECT_LT(RotationDeg(diff), 1e-3);
+      EXPECT_EQ(rp.correspondences, re.correspondences);
+      EXPECT_NEAR(rp.rms_m, re.rms_m, 1e-7);
+    }
+  }
 }
 
 // ---- 2. Accept only if it helps; 3. global beats pairwise on drift --------------------------

@@ -26,6 +26,7 @@
 #include "formats/image_io.h"
 #include "formats/labels.h"
 #include "formats/options.h"
+#include "formats/parallel.h"
 #include "formats/scene_io.h"
 #include "reproject/capture.h"
 #include "reproject/hand_label.h"
@@ -58,33 +59,6 @@ void WriteTextFile(const std::string& path, const std::string& text) {
 }
 
 double Share(int64_t part, int64_t whole) { return whole > 0 ? double(part) / double(whole) : 0.0; }
-
-double Agreement(const PropagationStats& s) { return Share(s.agreed, s.compared); }
-
-// Runs body(i) for i < n on `jobs` threads; the first failing index (in order) rethrows.
-void ParallelFor(size_t n, int jobs, const std::function<void(size_t)>& body,
-                 ProgressLine* progress = nullptr) {
-  std::vector<std::exception_ptr> errors(n);
-  std::atomic<size_t> next{0}, done{0};
-  auto worker = [&]() {
-    for (size_t i = next++; i < n; i = next++) {
-      try {
-        body(i);
-      } catch (...) {
-        errors[i] = std::current_exception();
-      }
-      if (progress) progress->Update(static_cast<long long>(++done));
-    }
-  };
-  const int threads = std::max(1, std::min<int>(jobs, static_cast<int>(n)));
-  std::vector<std::thread> pool;
-  for (int j = 1; j < threads; ++j) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
-  for (const std::exception_ptr& e : errors) {
-    if (e) std::rethrow_exception(e);
-  }
-}
 
 const char* kClassNames[4] = {"background", "success", "failure", "ignore"};
 const char* kMaterialNames[4] = {"other", "metallic", "transparent", "none"};
@@ -207,12 +181,7 @@ struct FrameData {
 double DepthAgreementShare(const FrameData& labelled, const FrameData& target,
                            const Eigen::Matrix4d& labelled_from_target,
                            const PropagationOptions& options) {
-  PropagationOptions depth_only = options;
-  depth_only.max_normal_angle_deg = 0;
-  depth_only.splat_missing_depth = false;
-  return Agreement(
-      PropagateLabels(labelled.view(), LabelSet{}, target.view(), labelled_from_target, depth_only)
-          .stats);
+  return CountDepthAgreement(labelled.view(), target.view(), labelled_from_target, options).share();
 }
 
 std::string Describe(const char* fmt, double a, double b) {
@@ -276,7 +245,7 @@ std::vector<Eigen::Matrix4d> RefineGlobal(
   auto add_icp_edges = [&](const std::vector<std::pair<int, int>>& pairs,
                            const std::vector<Eigen::Matrix4d>& start) {
     std::vector<IcpResult> results(pairs.size());
-    ParallelFor(pairs.size(), jobs, [&](size_t k) {
+    ParallelFor(static_cast<int>(pairs.size()), jobs, [&](size_t k) {
       const auto [i, j] = pairs[k];
       results[k] = RefinePose(*data[i].cloud, *data[j].cloud, InverseRigid(start[i]) * start[j],
                               o.icp_options);
@@ -611,14 +580,12 @@ ReprojectReport RunReproject(const ReprojectOptions& options) {
   try {
     ProgressLine progress("reproject", static_cast<long long>(2 * n));
     // 1. Every frame's images (and ICP cloud).
-    ParallelFor(
-        n, jobs,
-        [&](size_t i) {
-          if (data[i].images.depth_m.empty()) data[i].images = LoadFrameImages(frames[i], capture);
-          if (refine)
-            data[i].cloud = std::make_unique<IcpCloud>(data[i].view(), options.icp_options);
-        },
-        &progress);
+    std::atomic<long long> loaded{0};
+    ParallelFor(n, jobs, [&](size_t i) {
+      if (data[i].images.depth_m.empty()) data[i].images = LoadFrameImages(frames[i], capture);
+      if (refine) data[i].cloud = std::make_unique<IcpCloud>(data[i].view(), options.icp_options);
+      progress.Update(++loaded);
+    });
     // 2. Poses. Each frame's reference: the nearest labelled frame by the given poses.
     std::vector<Eigen::Matrix4d> given(n), used(n);
     for (int i = 0; i < n; ++i) given[i] = used[i] = frames[i].world_from_cam;
@@ -688,47 +655,41 @@ ReprojectReport RunReproject(const ReprojectOptions& options) {
     std::vector<FrameReport> reports(n);
     const bool want_hdf5 = !options.hdf5_path.empty();
     std::vector<ViewRecord> views(want_hdf5 ? n : 0);
-    ParallelFor(
-        n, jobs,
-        [&](size_t i) {
-          FrameReport& fr = reports[i];
-          fr.name = frames[i].name;
-          fr.is_labelled = reference[i] == static_cast<int>(i);
-          fr.reference = frames[reference[i]].name;
-          fr.refinement = refinement[i];
-          fr.world_from_cam = used[i];
-          Propagated p = PropagateFromAll(data, order[i], fused, used, static_cast<int>(i),
-                                          options.propagation);
-          if (fr.is_labelled) {
-            // The labelled frame keeps its (fused) hand label everywhere, depth or not.
-            p.labels = fused[i];
-            p.labelled_pixels = p.stats.pixels;
-          }
-          fr.stats = p.stats;
-          fr.labelled_pixels = p.labelled_pixels;
-          if (!p.labels.suction.empty())
-            fr.class_pixels["suction"] = CountClasses(p.labels.suction);
-          if (!p.labels.finger.empty()) fr.class_pixels["finger"] = CountClasses(p.labels.finger);
-          if (!p.labels.material.empty())
-            fr.class_pixels["material"] = CountClasses(p.labels.material);
-          if (options.write_images) {
-            WriteFrameOutputs((fs::path(staging) / frames[i].name).string(), p.labels,
-                              data[i].images.rgb);
-          }
-          if (want_hdf5) {
-            ViewRecord& v = views[i];
-            v.intrinsics = data[i].images.intrinsics;
-            v.world_from_cam = used[i];
-            v.rgb = data[i].images.rgb;
-            v.depth = data[i].images.depth_m;
-            if (!p.labels.material.empty()) v.material = p.labels.material;
-            if (!p.labels.suction.empty()) v.labels_u8["suction"] = p.labels.suction;
-            if (!p.labels.finger.empty()) v.labels_u8["finger"] = p.labels.finger;
-            if (!p.labels.finger_angles.empty())
-              v.labels_u16["finger_angles"] = p.labels.finger_angles;
-          }
-        },
-        nullptr);
+    ParallelFor(n, jobs, [&](size_t i) {
+      FrameReport& fr = reports[i];
+      fr.name = frames[i].name;
+      fr.is_labelled = reference[i] == static_cast<int>(i);
+      fr.reference = frames[reference[i]].name;
+      fr.refinement = refinement[i];
+      fr.world_from_cam = used[i];
+      Propagated p =
+          PropagateFromAll(data, order[i], fused, used, static_cast<int>(i), options.propagation);
+      if (fr.is_labelled) {
+        // The labelled frame keeps its (fused) hand label everywhere, depth or not.
+        p.labels = fused[i];
+        p.labelled_pixels = p.stats.pixels;
+      }
+      fr.stats = p.stats;
+      fr.labelled_pixels = p.labelled_pixels;
+      if (!p.labels.suction.empty()) fr.class_pixels["suction"] = CountClasses(p.labels.suction);
+      if (!p.labels.finger.empty()) fr.class_pixels["finger"] = CountClasses(p.labels.finger);
+      if (!p.labels.material.empty()) fr.class_pixels["material"] = CountClasses(p.labels.material);
+      if (options.write_images) {
+        WriteFrameOutputs((fs::path(staging) / frames[i].name).string(), p.labels,
+                          data[i].images.rgb);
+      }
+      if (want_hdf5) {
+        ViewRecord& v = views[i];
+        v.intrinsics = data[i].images.intrinsics;
+        v.world_from_cam = used[i];
+        v.rgb = data[i].images.rgb;
+        v.depth = data[i].images.depth_m;
+        if (!p.labels.material.empty()) v.material = p.labels.material;
+        if (!p.labels.suction.empty()) v.labels_u8["suction"] = p.labels.suction;
+        if (!p.labels.finger.empty()) v.labels_u8["finger"] = p.labels.finger;
+        if (!p.labels.finger_angles.empty()) v.labels_u16["finger_angles"] = p.labels.finger_angles;
+      }
+    });
     progress.Update(2 * n);
     progress.Finish();
     report.frames = std::move(reports);

@@ -1,8 +1,11 @@
-// bingrasp-bench-reproject: per target frame, ICP (cloud preparation + registration) and
-// propagation, one thread (thread CPU ms) and the whole tool on --jobs threads (wall ms per
-// target frame); global refinement of the capture; points ICP uses on the capture and on the
-// same depth with synthetic missing rows and columns.
-//   bingrasp-bench-reproject [CAPTURE_DIR] [--jobs N] [--dump-clouds DIR]
+// bingrasp-bench-reproject: per target frame, each stage (cloud: voxel centroids, outlier
+// removal, normals; ICP; the acceptance check; propagation), one thread (thread CPU ms, best of
+// --repeat runs), against a baseline measured in the same process (neighbour searches over all
+// 27 grid cells, the acceptance check by the full PropagateLabels); the whole tool on --jobs
+// threads (wall), pairwise and global refinement, each against the baseline search; points
+// ICP uses on the capture and on the same depth with synthetic missing rows and columns.
+//   bingrasp-bench-reproject [CAPTURE_DIR] [--jobs N] [--repeat R] [--tool-only]
+//                            [--dump-clouds DIR]
 // With no folder the benchmark uses ../shared/data/captures/7scenes-chess-16 (falls back to
 // the analytic scene). --dump-clouds writes the finest-level clouds (x y z nx ny nz text) and
 // the given poses for scripts/bench-open3d.py (Open3D's ICP on the same clouds).
@@ -14,6 +17,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -37,6 +41,12 @@ double CpuMs() {
   return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
+double ProcessCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
 double NowMs() {
   return std::chrono::duration<double, std::milli>(
              std::chrono::steady_clock::now().time_since_epoch())
@@ -50,6 +60,14 @@ struct Frame {
   Eigen::Matrix4d world_from_cam;
 };
 
+std::string LoadAverage() {
+  std::ifstream f("/proc/loadavg");
+  std::string a, b, c;
+  f >> a >> b >> c;
+  return a + " " + b + " " + c;
+}
+
+// The acceptance check as it was: the full PropagateLabels with the normal test off.
 double Agree(const DepthView& l, const DepthView& t, const Eigen::Matrix4d& lt) {
   PropagationOptions o;
   o.max_normal_angle_deg = 0;
@@ -69,10 +87,15 @@ void DumpCloud(const std::string& path, const IcpCloud& c) {
 
 int Run(int argc, char** argv) {
   std::string dir = "../shared/data/captures/7scenes-chess-16", dump;
-  int jobs = 2;
+  int jobs = 2, repeats = 3;
+  bool tool_only = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--jobs") && i + 1 < argc) {
       jobs = std::max(1, std::atoi(argv[++i]));
+    } else if (!std::strcmp(argv[i], "--tool-only")) {
+      tool_only = true;
+    } else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) {
+      repeats = std::max(1, std::atoi(argv[++i]));
     } else if (!std::strcmp(argv[i], "--dump-clouds") && i + 1 < argc) {
       dump = argv[++i];
     } else {
@@ -87,8 +110,8 @@ int Run(int argc, char** argv) {
       RgbdImages im = LoadFrameImages(f, c);
       frames.push_back({f.name, im.intrinsics, std::move(im.depth_m), f.world_from_cam});
     }
-    std::printf("capture: %s (%zu frames, %dx%d)\n", dir.c_str(), frames.size(),
-                frames[0].intrinsics.width, frames[0].intrinsics.height);
+    std::printf("capture: %s (%zu frames, %dx%d); load average %s\n", dir.c_str(), frames.size(),
+                frames[0].intrinsics.width, frames[0].intrinsics.height, LoadAverage().c_str());
   } else {
     std::printf("capture: %s missing; analytic scene, 16 views at 640x480\n", dir.c_str());
     const SyntheticScene scene = SyntheticScene::Default();
@@ -101,13 +124,15 @@ int Run(int argc, char** argv) {
           {"view" + std::to_string(i), v.intrinsics, std::move(v.depth_m), v.world_from_cam});
     }
   }
-  const IcpOptions icp;
+  IcpOptions icp;
+  IcpOptions base_icp = icp;  // the baseline: every neighbour search scans all 27 cells
+  base_icp.exhaustive_search = true;
   const Frame& l = frames[0];
   const DepthView lv{l.intrinsics, &l.depth};
   LabelSet labels;
   labels.suction = Raster<uint8_t>(l.intrinsics.width, l.intrinsics.height, 1, 1);
   labels.finger = Raster<uint8_t>(l.intrinsics.width, l.intrinsics.height, 1, 2);
-  const IcpCloud lc(lv, icp);
+  const IcpCloud lc(lv, icp), base_lc(lv, base_icp);
   {
     // Points ICP sees: all valid pixels, and the same depth with every 3rd row and every 4th
     // column missing (a structured-light pattern), per level.
@@ -134,32 +159,76 @@ int Run(int argc, char** argv) {
   if (!dump.empty()) DumpCloud(dump + "/" + l.name + ".xyzn", lc);
   std::ofstream poses;
   if (!dump.empty()) poses.open(dump + "/pairs.txt");
-  std::printf("\none thread, CPU ms per target frame (labelled %s; its cloud prepared once)\n",
-              l.name.c_str());
-  std::printf("%-14s %8s %8s %8s %9s %8s %8s %7s %7s %8s %8s\n", "frame", "cloud", "icp", "check",
-              "propagate", "points", "used", "rms_mm", "corr_mm", "corr_deg", "agree");
-  double sum_cloud = 0, sum_icp = 0, sum_check = 0, sum_prop = 0;
-  for (size_t i = 1; i < frames.size(); ++i) {
+  std::printf(
+      "\none thread, CPU ms per target frame, best of %d runs (labelled %s; its cloud prepared "
+      "once); baseline in the same process: neighbour searches over all 27 cells, acceptance by "
+      "the full PropagateLabels\n",
+      repeats, l.name.c_str());
+  std::printf("%-13s %6s %6s %6s %6s %6s %6s | %6s %6s %6s | %6s %6s %5s %5s %5s %11s\n", "frame",
+              "voxel", "outlr", "normal", "icp", "check", "prop", "b.cld", "b.icp", "b.chk",
+              "points", "used", "rms", "c_mm", "c_deg", "agree");
+  // Per stage: sum over frames of the best run, this code and the baseline.
+  enum { kVoxel, kOutlier, kNormal, kIcp, kCheck, kProp, kStages };
+  double sum[kStages] = {}, base[kStages] = {};
+  double worst_pose_diff_m = 0, worst_pose_diff_deg = 0;
+  for (size_t i = 1; i < (tool_only ? 1 : frames.size()); ++i) {
     const DepthView tv{frames[i].intrinsics, &frames[i].depth};
     const Eigen::Matrix4d given = InverseRigid(l.world_from_cam) * frames[i].world_from_cam;
-    double t0 = CpuMs();
-    const IcpCloud tc(tv, icp);
-    const double t1 = CpuMs();
-    const IcpResult r = RefinePose(lc, tc, given, icp);
-    const double t2 = CpuMs();
-    const double before = Agree(lv, tv, given), after = Agree(lv, tv, r.refined);
-    const double t3 = CpuMs();
-    const PropagationResult res =
-        PropagateLabels(lv, labels, tv, after > before && r.accepted ? r.refined : given, {});
-    const double t4 = CpuMs();
-    if (res.stats.pixels == 0) std::printf("?");
-    sum_cloud += t1 - t0, sum_icp += t2 - t1, sum_check += t3 - t2, sum_prop += t4 - t3;
-    std::printf("%-14s %8.1f %8.1f %8.1f %9.1f %8d %8d %7.2f %7.1f %8.2f %4.1f->%4.1f%%\n",
-                frames[i].name.c_str(), t1 - t0, t2 - t1, t3 - t2, t4 - t3, r.points, r.points_used,
-                1000 * r.rms_m, 1000 * r.correction_m, r.correction_deg, 100 * before, 100 * after);
+    double best[kStages], best_base[kStages];
+    std::fill(best, best + kStages, 1e300);
+    std::fill(best_base, best_base + kStages, 1e300);
+    IcpResult r, rb;
+    double before = 0, after = 0;
+    std::unique_ptr<IcpCloud> tc;
+    for (int rep = 0; rep < repeats; ++rep) {
+      tc = std::make_unique<IcpCloud>(tv, icp);
+      const IcpCloud::BuildTimes bt = tc->build_times();
+      double t = CpuMs();
+      r = RefinePose(lc, *tc, given, icp);
+      const double t_icp = CpuMs() - t;
+      t = CpuMs();
+      before = CountDepthAgreement(lv, tv, given, {}).share();
+      after = CountDepthAgreement(lv, tv, r.refined, {}).share();
+      const double t_check = CpuMs() - t;
+      t = CpuMs();
+      const PropagationResult res =
+          PropagateLabels(lv, labels, tv, after > before && r.accepted ? r.refined : given, {});
+      const double t_prop = CpuMs() - t;
+      if (res.stats.pixels == 0) std::printf("?");
+      const double now[kStages] = {bt.voxel_ms, bt.outlier_ms, bt.normal_ms,
+                                   t_icp,       t_check,       t_prop};
+      for (int k = 0; k < kStages; ++k) best[k] = std::min(best[k], now[k]);
+      // Baseline: the same stages with the exhaustive search and the old acceptance check.
+      t = CpuMs();
+      const IcpCloud btc(tv, base_icp);
+      const double b_cloud = CpuMs() - t;
+      t = CpuMs();
+      rb = RefinePose(base_lc, btc, given, base_icp);
+      const double b_icp = CpuMs() - t;
+      t = CpuMs();
+      const double b_before = Agree(lv, tv, given), b_after = Agree(lv, tv, rb.refined);
+      const double b_check = CpuMs() - t;
+      if (b_before != before) std::printf("!");  // the two checks must agree exactly
+      (void)b_after;
+      best_base[kVoxel] = std::min(best_base[kVoxel], b_cloud);
+      best_base[kIcp] = std::min(best_base[kIcp], b_icp);
+      best_base[kCheck] = std::min(best_base[kCheck], b_check);
+    }
+    const Eigen::Matrix4d diff = InverseRigid(rb.refined) * r.refined;
+    worst_pose_diff_m = std::max(worst_pose_diff_m, diff.topRightCorner<3, 1>().norm());
+    worst_pose_diff_deg = std::max(worst_pose_diff_deg, RotationDeg(diff));
+    for (int k = 0; k < kStages; ++k) sum[k] += best[k];
+    for (int k : {kVoxel, kIcp, kCheck}) base[k] += best_base[k];
+    std::printf(
+        "%-13s %6.1f %6.1f %6.1f %6.1f %6.1f %6.1f | %6.1f %6.1f %6.1f | %6d %6d %5.2f %5.1f "
+        "%5.2f %4.1f->%4.1f%%\n",
+        frames[i].name.c_str(), best[kVoxel], best[kOutlier], best[kNormal], best[kIcp],
+        best[kCheck], best[kProp], best_base[kVoxel], best_base[kIcp], best_base[kCheck], r.points,
+        r.points_used, 1000 * r.rms_m, 1000 * r.correction_m, r.correction_deg, 100 * before,
+        100 * after);
     if (!dump.empty()) {
-      DumpCloud(dump + "/" + frames[i].name + ".xyzn", tc);
-      poses << l.name << ' ' << frames[i].name << ' ' << t2 - t1 << ' '
+      DumpCloud(dump + "/" + frames[i].name + ".xyzn", *tc);
+      poses << l.name << ' ' << frames[i].name << ' ' << best[kIcp] << ' '
             << lc.voxel_m(lc.levels() - 1) << ' ' << r.correction_m << ' ' << r.correction_deg
             << ' ' << r.rms_m;
       for (int k = 0; k < 16; ++k) poses << ' ' << given(k / 4, k % 4);
@@ -167,20 +236,39 @@ int Run(int argc, char** argv) {
     }
   }
   const double nt = double(frames.size() - 1);
-  std::printf(
-      "mean: cloud %.1f + icp %.1f + check %.1f + propagate %.1f = %.1f ms CPU per target\n",
-      sum_cloud / nt, sum_icp / nt, sum_check / nt, sum_prop / nt,
-      (sum_cloud + sum_icp + sum_check + sum_prop) / nt);
+  if (!tool_only) {
+    const double cloud = sum[kVoxel] + sum[kOutlier] + sum[kNormal];
+    const double total = cloud + sum[kIcp] + sum[kCheck] + sum[kProp];
+    const double base_total = base[kVoxel] + base[kIcp] + base[kCheck] + sum[kProp];
+    std::printf("\nmean CPU ms per target frame, one thread     this  baseline  ratio\n");
+    auto row = [&](const char* name, double ours, double b) {
+      if (b > 0)
+        std::printf("  %-40s %7.1f %9.1f %5.2fx\n", name, ours / nt, b / nt, b / ours);
+      else
+        std::printf("  %-40s %7.1f %9s\n", name, ours / nt, "-");
+    };
+    row("cloud (voxel centroids+outliers+normals)", cloud, base[kVoxel]);
+    row("  voxel centroids of all valid pixels", sum[kVoxel], 0);
+    row("  statistical outlier removal", sum[kOutlier], 0);
+    row("  normals (PCL plane fit) + search grids", sum[kNormal], 0);
+    row("ICP (coarse to fine)", sum[kIcp], base[kIcp]);
+    row("accept check (agreement before + after)", sum[kCheck], base[kCheck]);
+    row("propagation", sum[kProp], 0);
+    row("sum", total, base_total);
+    std::printf("  (target: <= 150 ms per frame on 2 threads, i.e. <= 300 ms CPU)\n");
+    std::printf("  refined pose, this vs baseline search: at most %.3f mm, %.4f deg apart\n",
+                1000 * worst_pose_diff_m, worst_pose_diff_deg);
+  }
 
   // The whole tool (decode, clouds, refinement, propagation; no image writing) on `jobs`
-  // threads, wall time.
+  // threads, wall time; global refinement with the baseline search too.
   if (real) {
     const std::string tmp =
         (fs::temp_directory_path() / ("bingrasp_bench_reproject_" + std::to_string(::getpid())))
             .string();
     fs::create_directories(tmp);
     WriteRawLabelPng(tmp + "/suction.png", labels.suction);
-    for (RefineMode mode : {RefineMode::kNone, RefineMode::kPairwise, RefineMode::kGlobal}) {
+    auto run = [&](RefineMode mode, bool baseline, double* refine_s, double* cpu_s) {
       ReprojectOptions o;
       o.capture_dir = dir;
       o.label_specs = {tmp + "/suction.png"};
@@ -188,16 +276,36 @@ int Run(int argc, char** argv) {
       o.write_images = false;
       o.refine = mode;
       o.jobs = jobs;
-      const double w0 = NowMs();
+      o.icp_options.exhaustive_search = baseline;
+      const double w0 = NowMs(), c0 = ProcessCpuMs();
       const ReprojectReport r = RunReproject(o);
-      const double wall = NowMs() - w0;
+      *refine_s = r.seconds_refine;
+      *cpu_s = (ProcessCpuMs() - c0) / 1000;
+      return (NowMs() - w0) / 1000;
+    };
+    std::printf("\nthe tool, %d threads, wall (load average %s):\n", jobs, LoadAverage().c_str());
+    double none_refine = 0, none_cpu = 0;
+    const double none = run(RefineMode::kNone, false, &none_refine, &none_cpu);
+    std::printf("  refine none    : %5.0f ms per target frame (%.2f s total, %.2f s CPU)\n",
+                1000 * none / nt, none, none_cpu);
+    for (RefineMode mode : {RefineMode::kPairwise, RefineMode::kGlobal}) {
+      double refine_s = 0, cpu = 0, base_refine_s = 0, base_cpu = 0;
+      const double w = run(mode, false, &refine_s, &cpu);
+      const double wb = run(mode, true, &base_refine_s, &base_cpu);
       std::printf(
-          "tool, %d threads, refine %-8s: %.0f ms wall per target frame (%.2f s total, "
-          "refinement %.2f s)\n",
-          jobs, r.refine_mode.c_str(), wall / nt, wall / 1000, r.seconds_refine);
+          "  refine %-8s: %5.0f ms per target frame, %.2f s total (refinement %.2f s); beyond "
+          "refine none (clouds + refinement): %.2f s wall, %.2f s CPU\n"
+          "                   baseline search: %.2f s total (refinement %.2f s); beyond refine "
+          "none %.2f s wall, %.2f s CPU; ratio %.2fx wall, %.2fx CPU\n",
+          mode == RefineMode::kGlobal ? "global" : "pairwise", 1000 * w / nt, w, refine_s, w - none,
+          cpu - none_cpu, wb, base_refine_s, wb - none, base_cpu - none_cpu,
+          (wb - none) / std::max(1e-9, w - none),
+          (base_cpu - none_cpu) / std::max(1e-9, cpu - none_cpu));
     }
+    std::printf("  (target: global refinement of 16 frames <= 3 s)\n");
     fs::remove_all(tmp);
   }
+  std::printf("load average at the end: %s\n", LoadAverage().c_str());
   return 0;
 }
 
