@@ -243,8 +243,8 @@ struct Projector {
 // The labelled pixels a target point projected at (qx, qy) may take, nearest first: the
 // nearest of the 2x2 around it, then the two edge neighbours (closer axis first), then the
 // diagonal; or only the nearest pixel. Returns how many (inside the image).
-int Candidates(double qx, double qy, int lw, int lh, bool search_2x2, int cand_u[4],
-               int cand_v[4]) {
+inline int Candidates(double qx, double qy, int lw, int lh, bool search_2x2, int cand_u[4],
+                      int cand_v[4]) {
   if (!search_2x2) {
     cand_u[0] = std::clamp(static_cast<int>(std::lround(qx)), 0, lw - 1);
     cand_v[0] = std::clamp(static_cast<int>(std::lround(qy)), 0, lh - 1);

@@ -159,6 +159,7 @@ int Run(int argc, char** argv) {
   if (!dump.empty()) DumpCloud(dump + "/" + l.name + ".xyzn", lc);
   std::ofstream poses;
   if (!dump.empty()) poses.open(dump + "/pairs.txt");
+  poses.precision(17);
   std::printf(
       "\none thread, CPU ms per target frame, best of %d runs (labelled %s; its cloud prepared "
       "once); baseline in the same process: neighbour searches over all 27 cells, acceptance by "
@@ -232,6 +233,7 @@ int Run(int argc, char** argv) {
             << lc.voxel_m(lc.levels() - 1) << ' ' << r.correction_m << ' ' << r.correction_deg
             << ' ' << r.rms_m;
       for (int k = 0; k < 16; ++k) poses << ' ' << given(k / 4, k % 4);
+      for (int k = 0; k < 16; ++k) poses << ' ' << r.refined(k / 4, k % 4);
       poses << '\n';
     }
   }

@@ -11,10 +11,14 @@ float32 vertices (nv x 3, world, metres), uint32 triangles (nt x 3), float32 ray
 bingrasp-bench-reproject: Open3D point-to-plane ICP on the same clouds as ours.
 Usage: build/bin/bingrasp-bench-reproject --dump-clouds /tmp/clouds
        /usr/bin/python3 scripts/bench-open3d.py icp /tmp/clouds
-Each pair (labelled frame, target frame) is registered from the given pose with
-open3d.pipelines.registration.registration_icp (point-to-plane, the same points and normals,
-max correspondence distance 2 x the finest voxel, 30 iterations); printed per pair: Open3D's
-CPU time, fitness, inlier RMSE and correction (relative to the given pose) next to ours.
+(scripts/bench-reproject runs both.) Each pair (labelled frame, target frame) of the
+benchmark's frames is registered from the given pose with
+open3d.pipelines.registration.registration_icp (point-to-plane, the same points and normals:
+our finest level, max correspondence distance 2 x that voxel, 30 iterations); printed per
+pair: Open3D's CPU time, fitness, inlier RMSE and correction (relative to the given pose) next
+to ours, and how far Open3D's pose is from ours; then the mean CPU times and their ratio.
+Open3D's ICP uses one level (ours is coarse to fine) and all points per iteration (ours at
+most max_iteration_points); its cast_rays is broken on this machine, its ICP is not.
 """
 import math
 import sys
@@ -42,14 +46,15 @@ def icp_main(folder):
     o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)
     rows = [line.split() for line in open(folder + "/pairs.txt") if line.strip()]
     clouds = {}
-    print("%-14s %9s %9s %8s %8s %8s %9s | %8s %8s %8s %8s" %
-          ("frame", "o3d_ms", "points", "fitness", "rms_mm", "corr_mm", "corr_deg",
-           "our_ms", "rms_mm", "corr_mm", "corr_deg"))
+    print("%-14s %8s %7s %7s %7s %7s %7s | %7s %7s %7s %7s | %8s %8s" %
+          ("frame", "o3d_ms", "points", "fitness", "rms_mm", "corr_mm", "corr_dg",
+           "our_ms", "rms_mm", "corr_mm", "corr_dg", "d_mm", "d_deg"))
     o3d_total = ours_total = 0.0
     for r in rows:
         lname, tname, our_ms, voxel = r[0], r[1], float(r[2]), float(r[3])
         our_corr_m, our_corr_deg, our_rms = float(r[4]), float(r[5]), float(r[6])
         given = np.array([float(x) for x in r[7:23]]).reshape(4, 4)
+        ours = np.array([float(x) for x in r[23:39]]).reshape(4, 4)
         for n in (lname, tname):
             if n not in clouds:
                 clouds[n] = load("%s/%s.xyzn" % (folder, n))
@@ -59,15 +64,19 @@ def icp_main(folder):
         res = o3d.pipelines.registration.registration_icp(
             clouds[tname], clouds[lname], 2 * voxel, given, est, crit)
         ms = 1000 * (time.process_time() - t0)
-        cm, cd = correction(given, np.asarray(res.transformation))
+        refined = np.asarray(res.transformation)
+        cm, cd = correction(given, refined)
+        dm, dd = correction(ours, refined)
         o3d_total += ms
         ours_total += our_ms
-        print("%-14s %9.1f %9d %8.3f %8.2f %8.1f %9.2f | %8.1f %8.2f %8.1f %8.2f" %
+        print("%-14s %8.1f %7d %7.3f %7.2f %7.1f %7.2f | %7.1f %7.2f %7.1f %7.2f | %8.2f %8.3f" %
               (tname, ms, len(clouds[tname].points), res.fitness, 1000 * res.inlier_rmse,
-               1000 * cm, cd, our_ms, 1000 * our_rms, 1000 * our_corr_m, our_corr_deg))
+               1000 * cm, cd, our_ms, 1000 * our_rms, 1000 * our_corr_m, our_corr_deg,
+               1000 * dm, dd))
     n = max(1, len(rows))
-    print("mean CPU ms per registration: Open3D %.1f (one level), ours %.1f (coarse to fine)" %
-          (o3d_total / n, ours_total / n))
+    print("mean CPU ms per registration: Open3D %.1f (one level, all points), ours %.1f "
+          "(coarse to fine): Open3D / ours = %.2fx" %
+          (o3d_total / n, ours_total / n, o3d_total / max(1e-9, ours_total)))
 
 
 def main():
