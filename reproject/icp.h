@@ -12,8 +12,8 @@ namespace bingrasp {
 
 struct IcpOptions {
   // Voxel sizes of the coarse-to-fine levels, metres (largest first). Every valid pixel is
-  // back-projected and averaged per voxel (PCL VoxelGrid), so depth with missing rows or
-  // columns keeps all the points it has.
+  // back-projected and averaged per voxel (the centroids of PCL's VoxelGrid), so depth with
+  // missing rows or columns keeps all the points it has.
   std::vector<double> voxel_sizes_m{0.02, 0.01, 0.005};
   int max_iterations = 20;             // per level
   double correspondence_factor = 2.0;  // max correspondence distance = factor x voxel size
