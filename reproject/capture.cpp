@@ -1,7 +1,6 @@
 #include "reproject/capture.h"
 
 #include <Eigen/Geometry>
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -50,11 +49,7 @@ std::vector<double> ParseNumbers(const std::string& text, const std::string& whe
   return values;
 }
 
-// Checks that *m is a rigid pose to the precision real pose files carry (rotation
-// orthonormal to 1e-3: 7-Scenes' KinectFusion poses are ~1e-4 off), then makes it exactly
-// rigid (the nearest rotation, by SVD), so every pose written from it is one.
-void CheckRigid(Eigen::Matrix4d* pose, const std::string& where) {
-  Eigen::Matrix4d& m = *pose;
+void CheckRigid(const Eigen::Matrix4d& m, const std::string& where) {
   const Eigen::RowVector4d last = m.row(3);
   if ((last - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-6) {
     throw InputError(where + ": last row of the 4x4 pose is not 0 0 0 1");
@@ -64,9 +59,6 @@ void CheckRigid(Eigen::Matrix4d* pose, const std::string& where) {
       r.determinant() < 0) {
     throw InputError(where + ": rotation part of the 4x4 pose is not a rotation matrix");
   }
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  m.topLeftCorner<3, 3>() = svd.matrixU() * svd.matrixV().transpose();
-  m.row(3) << 0, 0, 0, 1;
 }
 
 Eigen::Matrix4d MatrixFromRowMajor(const std::vector<double>& v) {
@@ -139,7 +131,7 @@ Eigen::Matrix4d ReadMatrix4x4File(const std::string& path) {
                      std::to_string(v.size()));
   }
   Eigen::Matrix4d m = MatrixFromRowMajor(v);
-  CheckRigid(&m, path);
+  CheckRigid(m, path);
   return m;
 }
 
@@ -257,7 +249,7 @@ PoseList BuildPoseList(const std::string& path, const std::string& direction,
       if (e.matrix.size() != 16)
         throw InputError(where + ": 'matrix' needs 16 numbers (row-major)");
       m = MatrixFromRowMajor(e.matrix);
-      CheckRigid(&m, where);
+      CheckRigid(m, where);
     } else {
       if (e.translation.size() != 3 || e.quaternion.size() != 4) {
         throw InputError(where +
@@ -593,7 +585,7 @@ CaptureDescription DescribeCapture(const std::string& dir) {
     const std::vector<double> v = he.GetDoubles("flange_from_cam");
     if (v.size() != 16) he.Fail("flange_from_cam", "expected 16 numbers (4x4 row-major, metres)");
     c.flange_from_cam = MatrixFromRowMajor(v);
-    CheckRigid(&c.flange_from_cam, yaml + ": hand_eye.flange_from_cam");
+    CheckRigid(c.flange_from_cam, yaml + ": hand_eye.flange_from_cam");
     c.has_hand_eye = true;
   }
   root.Finish();
