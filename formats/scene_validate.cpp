@@ -1,6 +1,7 @@
 #include "formats/scene_validate.h"
 
 #include <Eigen/LU>
+#include <Eigen/SVD>
 #include <cmath>
 #include <cstdio>
 
@@ -133,6 +134,21 @@ void CheckViewRasters(const Checker& c, const SceneRecord& s, const ViewRecord& 
 }
 
 }  // namespace
+
+Eigen::Matrix4d NearestRigidPose(const Eigen::Matrix4d& pose) {
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(pose.topLeftCorner<3, 3>(),
+                                        Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d r = svd.matrixU() * svd.matrixV().transpose();
+  if (r.determinant() < 0) {
+    Eigen::Matrix3d u = svd.matrixU();
+    u.col(2) = -u.col(2);
+    r = u * svd.matrixV().transpose();
+  }
+  Eigen::Matrix4d out = Eigen::Matrix4d::Identity();
+  out.topLeftCorner<3, 3>() = r;
+  out.topRightCorner<3, 1>() = pose.topRightCorner<3, 1>();
+  return out;
+}
 
 bool IsRigidPose(const Eigen::Matrix4d& pose) {
   if (!pose.allFinite()) return false;

@@ -23,5 +23,8 @@ void ValidateSceneRecord(const SceneRecord& scene, const std::string& path, bool
 // True when `pose` is finite, its rotation orthonormal with determinant +1 (to 1e-5) and its
 // last row (0 0 0 1).
 bool IsRigidPose(const Eigen::Matrix4d& pose);
+// The rigid pose nearest `pose`: its rotation part replaced by the nearest rotation (SVD),
+// last row (0 0 0 1). For poses read to a looser tolerance (real captures) before writing.
+Eigen::Matrix4d NearestRigidPose(const Eigen::Matrix4d& pose);
 
 }  // namespace bingrasp

@@ -28,6 +28,7 @@
 #include "formats/options.h"
 #include "formats/parallel.h"
 #include "formats/scene_io.h"
+#include "formats/scene_validate.h"
 #include "reproject/capture.h"
 #include "reproject/hand_label.h"
 #include "reproject/pose_graph.h"
@@ -681,7 +682,8 @@ ReprojectReport RunReproject(const ReprojectOptions& options) {
       if (want_hdf5) {
         ViewRecord& v = views[i];
         v.intrinsics = data[i].images.intrinsics;
-        v.world_from_cam = used[i];
+        // Capture poses are accepted to 1e-3 (real pose files); a scene file holds exact ones.
+        v.world_from_cam = NearestRigidPose(used[i]);
         v.rgb = data[i].images.rgb;
         v.depth = data[i].images.depth_m;
         if (!p.labels.material.empty()) v.material = p.labels.material;

@@ -268,6 +268,42 @@ def test_smd_crops_are_the_rgb_around_grasp_pixels_with_the_centre_material(mini
         n for n in json.load(open(os.path.join(out, "index.json")))["counts"].values() if n > 0)
 
 
+def test_smd_crops_from_a_real_capture_with_material_hand_labels(tmp_path):
+    """bingrasp-reproject --hdf5 of the 7-Scenes sample with material classes in the LabelMe
+    file feeds the SMD exporter: real crops come out like synthetic ones."""
+    cap = os.path.join(REPO, "..", "shared", "data", "captures", "7scenes-chess-16")
+    if not os.path.isdir(cap):
+        pytest.skip("the 7-Scenes sample is missing at %s (../shared/data)" % cap)
+    src = os.path.join(REPO, "samples", "labelme", "7scenes-chess-frame-000150.json")
+    label = json.load(open(src))
+    mats = ["material_metallic", "material_transparent", "material_other"]
+    for i, shape in enumerate(label["shapes"]):
+        shape["label"] += "+" + mats[i % 3]
+    lpath = str(tmp_path / "frame-000150.json")
+    label["imagePath"] = os.path.basename(label.get("imagePath", "frame-000150.color.png"))
+    json.dump(label, open(lpath, "w"))
+    h5 = str(tmp_path / "capture.h5")
+    run([tool("bingrasp-reproject"), "--capture", cap, "--label", lpath, "--out",
+         str(tmp_path / "rep"), "--hdf5", h5])
+    with h5py.File(h5, "r") as f:
+        names = sorted(f["views"])
+        mat = np.stack([f["views/%s/material" % n][()] for n in names])
+    assert {0, 1, 2} <= set(np.unique(mat).tolist()), np.unique(mat)
+    out = str(tmp_path / "smd")
+    export("smd", h5, out, "--sigma-px", "4", "--crops-per-view", "10")
+    rows = list(csv.DictReader(open(os.path.join(out, "index.csv"))))
+    assert rows
+    classes = {"other": 0, "metallic": 1, "transparent": 2}
+    with h5py.File(h5, "r") as f:
+        for r in rows:
+            g = f["views/%03d" % int(r["view"])]
+            u, v = int(r["u"]), int(r["v"])
+            assert g["material"][v, u] == classes[r["class"]]
+            crop = png(os.path.join(out, r["file"]))
+            assert np.array_equal(crop, g["rgb"][v - 40:v + 40, u - 40:u + 40])
+    assert len({r["class"] for r in rows}) >= 2
+
+
 def test_card_states_counts_and_provenance(mini_dataset, tmp_path):
     import shutil
     ds = str(tmp_path / "ds")
