@@ -488,6 +488,10 @@ void ConfigMap::Read(const std::string& key, std::string* value) const {
   if (Has(key)) *value = GetString(key);
 }
 
+void ConfigMap::Read(const std::string& key, std::vector<std::string>* value) const {
+  if (Has(key)) *value = GetStrings(key);
+}
+
 void ConfigMap::Read(const std::string& key, std::vector<double>* value) const {
   YAML::Node v = impl_->Get(key);
   if (v.IsDefined()) *value = impl_->ToDoubles(key, v);
@@ -696,6 +700,12 @@ void ConfigWriter::Set(const std::string& key, const std::string& value) {
 void ConfigWriter::Set(const std::string& key, const std::vector<double>& value) {
   std::string s = "[";
   for (size_t i = 0; i < value.size(); ++i) s += (i ? ", " : "") + FormatDouble(value[i]);
+  impl_->Add(key, s + "]");
+}
+
+void ConfigWriter::Set(const std::string& key, const std::vector<std::string>& value) {
+  std::string s = "[";
+  for (size_t i = 0; i < value.size(); ++i) s += (i ? ", " : "") + QuoteString(value[i]);
   impl_->Add(key, s + "]");
 }
 

@@ -50,6 +50,7 @@ class ConfigMap {
   void Read(const std::string& key, bool* value) const;
   void Read(const std::string& key, std::string* value) const;
   void Read(const std::string& key, std::vector<double>* value) const;
+  void Read(const std::string& key, std::vector<std::string>* value) const;
   // A [lo, hi] pair: a two-element sequence with lo <= hi, or a scalar meaning [v, v].
   void ReadRange(const std::string& key, double* lo, double* hi) const;
   void ReadRange(const std::string& key, int* lo, int* hi) const;
@@ -98,6 +99,7 @@ class ConfigWriter {
   void Set(const std::string& key, const std::string& value);
   void Set(const std::string& key, const char* value) { Set(key, std::string(value)); }
   void Set(const std::string& key, const std::vector<double>& value);
+  void Set(const std::string& key, const std::vector<std::string>& value);
   void SetRange(const std::string& key, double lo, double hi);
   void SetRange(const std::string& key, int lo, int hi);  // integers stay integers
   std::string Text() const;  // locale-independent, round-trips doubles exactly

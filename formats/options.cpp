@@ -1,6 +1,7 @@
 // The option table (see options.h).
 #include "formats/options.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <sstream>
@@ -35,15 +36,24 @@ std::string Num(double v) {
 
 }  // namespace
 
+std::string ExpectedOneOf(const std::vector<std::string>& choices, const std::string& got) {
+  std::string list;
+  for (size_t i = 0; i < choices.size(); ++i) {
+    list += (i == 0 ? "" : i + 1 == choices.size() ? " or " : ", ") + choices[i];
+  }
+  return "expected " + list + ", got '" + got + "'";
+}
+
 struct OptionField::Impl {
   std::string key, doc;
   bool integer = false;                        // numbers are whole (messages say "an integer")
   std::function<void(const ConfigMap&)> read;  // absent key: value kept
   std::function<void(ConfigWriter*)> write;
-  std::function<std::vector<double>()> numbers;  // values to check, in the key's unit
-  std::function<std::string()> text;             // text values (choices), or "" if none
-  std::function<std::string()> show;             // the value as help shows it
-  bool is_range = false;                         // numbers() = {lo, hi}
+  std::function<std::vector<double>()> numbers;     // values to check, in the key's unit
+  std::function<std::string()> text;                // text values (choices), or "" if none
+  std::function<std::vector<std::string>()> texts;  // a list of names (choices each)
+  std::function<std::string()> show;                // the value as help shows it
+  bool is_range = false;                            // numbers() = {lo, hi}
   bool is_vector = false;
   bool has_limits = false;
   double lo = -HUGE_VAL, hi = HUGE_VAL;
@@ -81,15 +91,26 @@ struct OptionField::Impl {
                "]";
       }
     }
-    if (!choices.empty()) {
+    if (!choices.empty() && text) {
       const std::string t = text();
-      bool found = false;
-      std::string list;
-      for (size_t i = 0; i < choices.size(); ++i) {
-        found = found || choices[i] == t;
-        list += (i == 0 ? "" : i + 1 == choices.size() ? " or " : ", ") + choices[i];
+      if (std::find(choices.begin(), choices.end(), t) == choices.end()) {
+        return ExpectedOneOf(choices, t);
       }
-      if (!found) return "expected " + list + ", got '" + t + "'";
+    }
+    if (texts) {
+      const std::vector<std::string> v = texts();
+      if (v.size() < min_size) {
+        return "expected at least " + std::to_string(min_size) + " name" +
+               (min_size == 1 ? "" : "s");
+      }
+      for (size_t i = 0; i < v.size(); ++i) {
+        if (!choices.empty() && std::find(choices.begin(), choices.end(), v[i]) == choices.end()) {
+          return "element " + std::to_string(i) + ": " + ExpectedOneOf(choices, v[i]);
+        }
+        if (std::find(v.begin(), v.begin() + i, v[i]) != v.begin() + i) {
+          return "'" + v[i] + "' is listed twice";
+        }
+      }
     }
     return "";
   }
@@ -236,6 +257,22 @@ OptionField& OptionTable::Add(const std::string& key, std::vector<double>* value
   return AddField(std::move(f));
 }
 
+OptionField& OptionTable::Add(const std::string& key, std::vector<std::string>* value,
+                              const std::string& doc) {
+  auto f = std::make_unique<OptionField::Impl>();
+  f->key = key;
+  f->doc = doc;
+  f->read = [key, value](const ConfigMap& m) { m.Read(key, value); };
+  f->write = [key, value](ConfigWriter* w) { w->Set(key, *value); };
+  f->texts = [value] { return *value; };
+  f->show = [value] {
+    std::string s = "[";
+    for (size_t i = 0; i < value->size(); ++i) s += (i ? ", " : "") + (*value)[i];
+    return s + "]";
+  };
+  return AddField(std::move(f));
+}
+
 OptionField& OptionTable::AddRange(const std::string& key, double* lo, double* hi,
                                    const std::string& doc) {
   auto f = std::make_unique<OptionField::Impl>();
@@ -310,6 +347,20 @@ void OptionTable::Obsolete(const std::string& key, const std::string& why) {
   f->read = [key](const ConfigMap& m) {
     double unused = 0.0;
     m.Read(key, &unused);
+  };
+  f->write = [](ConfigWriter*) {};
+  f->show = [] { return std::string(); };
+  AddField(std::move(f));
+}
+
+void OptionTable::Refuse(const std::string& key, const std::string& why) {
+  auto f = std::make_unique<OptionField::Impl>();
+  f->key = key;
+  f->doc = why;
+  f->run_level = true;
+  f->obsolete = true;
+  f->read = [key, why](const ConfigMap& m) {
+    if (m.Has(key)) m.Fail(key, why);
   };
   f->write = [](ConfigWriter*) {};
   f->show = [] { return std::string(); };

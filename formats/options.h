@@ -36,7 +36,7 @@ class OptionField {
   OptionField& Range(double lo, double hi);
   // Numbers must be > lo (and <= hi).
   OptionField& Above(double lo, double hi = HUGE_VAL);
-  // The text must be one of `choices`.
+  // The text (every element of a list) must be one of `choices`.
   OptionField& Choices(std::vector<std::string> choices);
   // A vector needs at least this many elements.
   OptionField& MinSize(size_t n);
@@ -68,6 +68,8 @@ class OptionTable {
   OptionField& Add(const std::string& key, bool* value, const std::string& doc);
   OptionField& Add(const std::string& key, std::string* value, const std::string& doc);
   OptionField& Add(const std::string& key, std::vector<double>* value, const std::string& doc);
+  // A list of names (e.g. `labelers: [suction, finger]`); each appears at most once.
+  OptionField& Add(const std::string& key, std::vector<std::string>* value, const std::string& doc);
   // A [lo, hi] range: a two-element sequence with lo <= hi, or one number meaning [v, v].
   OptionField& AddRange(const std::string& key, double* lo, double* hi, const std::string& doc);
   OptionField& AddRange(const std::string& key, int* lo, int* hi, const std::string& doc);
@@ -95,6 +97,9 @@ class OptionTable {
 
   // A key that old files may carry: accepted (any number) and ignored, never written.
   void Obsolete(const std::string& key, const std::string& why);
+  // A key (or section) that must not be given here: present, it fails with "key: why" on
+  // its line (a replaced key names its successor; another profile's block says why).
+  void Refuse(const std::string& key, const std::string& why);
   // A nested mapping `key:` with its own table. Absent in a file: it keeps its defaults,
   // unless `required`.
   OptionTable& Section(const std::string& key, const std::string& doc, bool required = false);
@@ -147,6 +152,9 @@ void CheckOptions(const T& options, const std::string& prefix) {
   copy.Declare(&table);
   table.Check(prefix);
 }
+
+// "expected a, b or c, got 'x'": the message of a name outside its choices.
+std::string ExpectedOneOf(const std::vector<std::string>& choices, const std::string& got);
 
 template <typename T>
 std::string OptionsHelp(int indent = 0) {

@@ -281,8 +281,20 @@ TEST(RenderTest, ConfigSectionsOfTheSampleParseAndRoundTrip) {
   EXPECT_EQ(camera2.roll_min_deg, camera.roll_min_deg);
   EXPECT_EQ(render2.lights_max, render.lights_max);
   EXPECT_EQ(render2.rgb_noise_max, render.rgb_noise_max);
-  EXPECT_EQ(sensor2.d435.subpixel_sigma_px, sensor.d435.subpixel_sigma_px);
-  EXPECT_EQ(sensor2.kinect.axial_b_m, sensor.kinect.axial_b_m);
+  ConfigWriter w2;
+  w2.BeginMap("sensor");
+  sensor2.Write(&w2);
+  w2.EndMap();
+  EXPECT_NE(w.Text().find(w2.Text()), std::string::npos);  // the sensor block reads back
+  // Only the chosen profile's block is written; another profile's block is refused.
+  EXPECT_EQ(w2.Text().find("d435"), std::string::npos) << w2.Text();
+  try {
+    SensorOptions::FromConfig(
+        ConfigMap::LoadString("profile: l515\nd435:\n  baseline_m: 0.05\n", "t.yaml"));
+    ADD_FAILURE() << "another profile's block was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("t.yaml:2: key 'd435'"), std::string::npos) << e.what();
+  }
   // Strictness: a misspelt key and an absurd value are errors naming the key.
   EXPECT_THROW(CameraOptions::FromConfig(ConfigMap::LoadString("tilt_max_dg: 10\n", "t")),
                InputError);

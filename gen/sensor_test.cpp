@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "formats/config.h"
 #include "formats/error.h"
 #include "gen/render.h"
 #include "gen/render_test_util.h"
@@ -68,6 +69,13 @@ SensorOptions Profile(const std::string& name) {
   return s;
 }
 
+// A parameter of the chosen profile, as the resolved config writes it.
+double Param(const SensorOptions& s, const std::string& key) {
+  ConfigWriter w;
+  s.Write(&w);
+  return ConfigMap::LoadString(w.Text(), "sensor").GetMap(s.profile).GetDouble(key);
+}
+
 TEST(SensorTest, NoneLeavesDepthEqualToGroundTruth) {
   PlaneScene plane(true, MaterialClass::kTransparent);
   const ViewRecord view = plane.Render(Profile("none"));
@@ -78,10 +86,9 @@ TEST(SensorTest, L515PlaneNoiseMatchesItsModel) {
   PlaneScene plane(false);
   const SensorOptions s = Profile("l515");
   const Stats st = ErrorStats(plane.Render(s), 1);
-  const L515Params& p = s.l515;
   // Axial sigma at 0.6 m plus the rounding to 0.25 mm (uniform: step^2 / 12).
-  const double sigma =
-      std::hypot(p.sigma_base_m + p.sigma_per_m * 0.6, p.quantisation_m / std::sqrt(12.0));
+  const double sigma = std::hypot(Param(s, "sigma_base_m") + Param(s, "sigma_per_m") * 0.6,
+                                  Param(s, "quantisation_m") / std::sqrt(12.0));
   EXPECT_NEAR(st.sigma_m, sigma, 0.05 * sigma);
   EXPECT_NEAR(st.mean_error_m, 0.0, 5e-5);
   EXPECT_GT(st.valid_fraction, 0.999);  // no grazing, dark or specular pixels here
@@ -91,11 +98,11 @@ TEST(SensorTest, D435PlaneNoiseMatchesStereoModel) {
   PlaneScene plane(false);
   const SensorOptions s = Profile("d435");
   const Stats st = ErrorStats(plane.Render(s), 1);
-  const D435Params& p = s.d435;
   // sigma_z = z^2 / (f B) * sigma_d, with the disparity step adding step^2 / 12.
-  const double z = 0.6, fb = 615 * p.baseline_m;
+  const double z = 0.6, fb = 615 * Param(s, "baseline_m");
   const double sigma =
-      z * z / fb * std::hypot(p.subpixel_sigma_px, p.disparity_step_px / std::sqrt(12.0));
+      z * z / fb *
+      std::hypot(Param(s, "subpixel_sigma_px"), Param(s, "disparity_step_px") / std::sqrt(12.0));
   EXPECT_NEAR(st.sigma_m, sigma, 0.1 * sigma);
   EXPECT_NEAR(st.mean_error_m, 0.0, 1e-4);
   EXPECT_GT(st.valid_fraction, 0.999);
@@ -138,7 +145,7 @@ TEST(SensorTest, D435InvalidBandLeftOfForegroundEdges) {
   const SensorOptions s = Profile("d435");
   const ViewRecord view = plane.Render(s);
   // Band width = disparity jump between floor (0.6 m) and box top (0.495 m), pixels.
-  const double fb = 615 * s.d435.baseline_m;
+  const double fb = 615 * Param(s, "baseline_m");
   const int band = static_cast<int>(std::floor(fb / 0.495 - fb / 0.6));
   const int v = 240;
   int left_edge = 0;

@@ -37,9 +37,8 @@ TEST(GenOptionTables, EveryStructRoundTrips) {
   GenOptions big;
   big.seed = UINT64_MAX;
   ExpectOptionsRoundTrip<GenOptions>(big);
-  SensorOptions kinect;
-  kinect.profile = "kinect";
-  kinect.kinect.max_range_m = 3.5;
+  const SensorOptions kinect = SensorOptions::FromConfig(
+      ConfigMap::LoadString("profile: kinect\nkinect:\n  max_range_m: 3.5\n", "sensor"));
   ExpectOptionsRoundTrip<SensorOptions>(kinect);
 }
 

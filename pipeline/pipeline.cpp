@@ -81,7 +81,7 @@ std::string GenConfig::Help() {
   return "dataset:\n" + OptionsHelp<GenOptions>(2) + "bin:\n" + OptionsHelp<BinOptions>(2) +
          "objects:\n" + OptionsHelp<ObjectSamplingOptions>(2) + "physics:\n" +
          OptionsHelp<PhysicsOptions>(2) + "camera:\n" + OptionsHelp<CameraOptions>(2) +
-         "render:\n" + OptionsHelp<RenderOptions>(2) + "sensor:\n" + OptionsHelp<SensorOptions>(2);
+         "render:\n" + OptionsHelp<RenderOptions>(2) + "sensor:\n" + SensorOptions::Help(2);
 }
 
 void GenConfig::Check() const {

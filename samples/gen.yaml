@@ -91,7 +91,7 @@ render:                          # lights and domain randomisation; [lo, hi] = u
   background: [0.02, 0.2]        # grey where a ray hits nothing
 
 sensor:                          # faults on `depth` (depth_gt stays exact); see gen/sensor.h
-  profile: l515                  # none | l515 | d435 | kinect
+  profile: l515                  # none | l515 | d435 | kinect (gen/sensor_profile.h)
   l515:                          # RealSense L515 (the paper's camera), time of flight
     sigma_base_m: 0.0005         # axial sigma = base + per_m * z (2 mm at 1 m; our choice
     sigma_per_m: 0.0015          #   inside the datasheet's precision figure at 1 m)
@@ -105,24 +105,10 @@ sensor:                          # faults on `depth` (depth_gt stays exact); see
     quantisation_m: 0.00025      # the L515 depth unit (4000 per metre)
     min_range_m: 0.25            # datasheet range
     max_range_m: 9.0
-  d435:                          # RealSense D435, active stereo (Intel D400 tuning paper:
-    baseline_m: 0.050            #   depth RMS = z^2 sigma_d / (f B))
-    focal_px: 0                  # disparity focal length; 0 = the view's fx
-    subpixel_sigma_px: 0.08      # disparity noise (the paper's typical 0.08 px)
-    disparity_step_px: 0.125     # effective disparity quantisation (our assumption)
-    grazing_start_deg: 75
-    transparent_hole_prob: 0.7
-    min_range_m: 0.175
-    max_range_m: 10.0
-  kinect:                        # Kinect v1, Nguyen, Izadi & Lovell 2012:
-    axial_a_m: 0.0012            #   sigma_z = a + b (z - z0)^2 (+ 0.0001/sqrt(z) th^2/(pi/2-th)^2
-    axial_b_m: 0.0019            #   beyond 60 deg)
-    axial_z0_m: 0.4
-    lateral_a_px: 0.8            #   sigma_L = a + b th / (pi/2 - th) pixels
-    lateral_b_px: 0.035
-    transparent_hole_prob: 0.8
-    min_range_m: 0.4
-    max_range_m: 4.0
+  # Only the chosen profile's block is read (another profile's block is an error). The
+  # other profiles: d435 (RealSense D435, active stereo, Intel D400 tuning paper) and kinect
+  # (Kinect v1, Nguyen, Izadi & Lovell 2012); `bingrasp-gen --help` lists their keys, with
+  # their sources in gen/sensor_d435.cpp and gen/sensor_kinect.cpp.
 
 annotate:                        # analytic labels (annotate/annotate.h); bingrasp-annotate re-labels
   stride: 1                      # label every stride-th pixel; the others copy their block's
