@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "annotate/finger.h"
+#include "annotate/labeler.h"
 #include "annotate/region.h"
 #include "annotate/suction.h"
 #include "annotate/sweep.h"
@@ -55,8 +56,13 @@ void AnnotateOptions::Declare(OptionTable* t) {
   t->Add("region_corner_distance_m", &region_corner_distance_m,
          "labels/region: corner if this close to two walls")
       .Range(0.0, 1.0);
-  t->Add("suction", &suction, "write suction labels");
-  t->Add("finger", &finger, "write finger labels");
+  t->Add("labelers", &labelers, "the labelers to run, each writing its own label maps")
+      .Choices(LabelerNames())
+      .MinSize(1);
+  for (const char* old_key : {"suction", "finger"}) {
+    t->Refuse(old_key, std::string("replaced by annotate.labelers: the list of labelers to run ") +
+                           "(e.g. labelers: [suction, finger, region]; leave one out to skip it)");
+  }
   // Files made before the exact sweep (annotate/sweep.h) carry the old sweep-ray spacing:
   // accepted so they can be re-labelled, and unused.
   t->Obsolete("collision_spacing_m", "sweep-ray spacing before the exact sweep (ignored)");
@@ -177,10 +183,18 @@ void AnnotateView(const SceneGeometry& geometry, const GripperModel& gripper,
                                  : CastPrimary(geometry, view->intrinsics, view->world_from_cam,
                                                options.approach, threads);
   StoreLabelNormals(geometry, options, surface, view);
-  if (options.suction)
-    LabelSuction(geometry, gripper, options, surface, threads, view, sweep_index);
-  if (options.finger) LabelFinger(geometry, gripper, options, surface, threads, view);
-  LabelRegion(geometry, options, surface, view);
+  LabelContext context;
+  context.geometry = &geometry;
+  context.gripper = &gripper;
+  context.options = &options;
+  context.surface = &surface;
+  context.threads = threads;
+  context.sweep_index = sweep_index;
+  for (const std::string& name : options.labelers) {
+    const std::unique_ptr<Labeler> labeler = MakeLabeler(name);
+    if (!labeler) throw InputError("annotate.labelers: no labeler is named '" + name + "'");
+    labeler->Label(context, view);
+  }
   if (options.invalid_depth == AnnotateOptions::InvalidDepth::kIgnore) IgnoreInvalidDepth(view);
   view->labels_attrs = LabelProvenance(gripper, options);
 }
@@ -193,7 +207,12 @@ void AnnotateScene(const SceneGeometry& geometry, const GripperModel& gripper,
                     std::to_string(scene->views.size()) + " views");
   }
   std::unique_ptr<SweepIndex> index;
-  if (options.suction && !scene->views.empty()) index = std::make_unique<SweepIndex>(geometry);
+  bool shared_sweep = false;
+  for (const std::string& name : options.labelers) {
+    const std::unique_ptr<Labeler> labeler = MakeLabeler(name);
+    shared_sweep = shared_sweep || (labeler && labeler->uses_sweep_index());
+  }
+  if (shared_sweep && !scene->views.empty()) index = std::make_unique<SweepIndex>(geometry);
   for (size_t k = 0; k < scene->views.size(); ++k) {
     AnnotateView(geometry, gripper, options, threads, &scene->views[k], index.get(),
                  primaries != nullptr ? &(*primaries)[k] : nullptr);

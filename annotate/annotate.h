@@ -48,8 +48,9 @@ struct AnnotateOptions {
   ApproachReference approach = ApproachReference::kCameraAxis;
   double region_edge_distance_m = 0.05;    // labels/region: edge if this close to a wall
   double region_corner_distance_m = 0.08;  // corner if this close to two walls
-  bool suction = true;                     // write suction labels
-  bool finger = true;                      // write finger labels
+  // The labelers to run, by name (annotate/labeler.h: suction, finger, region, and any
+  // registered since); each writes its own maps.
+  std::vector<std::string> labelers{"suction", "finger", "region"};
   // Interpolate the mesh's vertex normals at the hit (barycentric) instead of the flat
   // triangle normal, where the two agree within smooth_normal_max_deg (so hard edges of
   // boxes keep their face normal). Curved tessellated objects then get their true normal.
@@ -91,9 +92,10 @@ SurfaceMap CastPrimary(const SceneGeometry& geometry, const CameraIntrinsics& in
 SurfaceMap SurfaceFromPrimary(PrimaryCast&& cast, const CameraIntrinsics& intrinsics,
                               const Eigen::Matrix4d& world_from_cam, ApproachReference approach);
 
-// Writes labels/suction, labels/suction_mode, scores/suction_seal, scores/suction_wrench,
-// labels/finger, labels/finger_angles, labels/finger_push, scores/finger_width,
-// scores/finger_depth and labels/region into `view` (replacing earlier ones).
+// Runs the labelers of options.labelers on `view` (by default labels/suction,
+// labels/suction_mode, scores/suction_seal, scores/suction_wrench, labels/finger,
+// labels/finger_angles, labels/finger_push, scores/finger_width, scores/finger_depth and
+// labels/region, replacing earlier ones).
 // Also writes view->normals: the normal the labels use (SurfaceNormalAt, camera frame) at
 // every hit pixel, so the stored map is the one behind the labels.
 // `sweep_index`: the scene's (annotate/sweep.h), shared by its views; null builds one.

@@ -16,6 +16,7 @@
 
 #include "annotate/annotate.h"
 #include "annotate/gripper.h"
+#include "annotate/labeler.h"
 #include "formats/assets.h"
 #include "formats/atomic_file.h"
 #include "formats/cli.h"
@@ -421,6 +422,7 @@ int Run(const Options& opt) {
   // before the renames leaves every file as it was.
   PendingFiles pending;
   Tally tally;
+  LabelTally classes;  // every class map, named by its labeler
   long long views = 0;
   ProgressLine progress("annotate", static_cast<long long>(work.size()));
   for (size_t k = 0; k < work.size(); ++k) {
@@ -442,6 +444,7 @@ int Run(const Options& opt) {
     for (size_t v = 0; v < scene.views.size(); ++v) {
       const ViewRecord& view = scene.views[v];
       tally.Add(view);
+      classes.Add(view);
       ++views;
       if (opt.preview && view.labels_u8.count("suction") && !view.rgb.empty()) {
         WritePngOverlay(PreviewPath(job.target, v), view.rgb, view.labels_u8.at("suction"));
@@ -474,12 +477,15 @@ int Run(const Options& opt) {
   std::printf("bingrasp-annotate: %zu scenes, %lld views with gripper '%s' (%s)%s\n", work.size(),
               views, gripper.name.c_str(), gripper_path.c_str(),
               in_place ? "" : (", sidecar labels in " + opt.out_dir).c_str());
-  std::printf(
-      "suction: %lld object pixels, success %.2f%% (avoidance mode %.2f%%), "
-      "seal holds %.2f%%, wrench holds %.2f%%\n",
-      tally.object_px, Percent(tally.success_px, tally.object_px),
-      Percent(tally.avoidance_px, tally.object_px), Percent(tally.seal_ok_px, tally.object_px),
-      Percent(tally.wrench_ok_px, tally.object_px));
+  std::printf("%s", classes.Summary().c_str());
+  if (tally.object_px > 0) {
+    std::printf(
+        "suction scores: %lld object pixels, success %.2f%% (avoidance mode %.2f%%), "
+        "seal holds %.2f%%, wrench holds %.2f%%\n",
+        tally.object_px, Percent(tally.success_px, tally.object_px),
+        Percent(tally.avoidance_px, tally.object_px), Percent(tally.seal_ok_px, tally.object_px),
+        Percent(tally.wrench_ok_px, tally.object_px));
+  }
   return kExitOk;
 }
 

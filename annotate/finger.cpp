@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "annotate/stride_fill.h"
+#include "annotate/labeler.h"
 #include "annotate/suction.h"  // SurfaceNormalAt
 #include "formats/error.h"
 #include "formats/labels.h"
@@ -779,5 +780,19 @@ void LabelFinger(const SceneGeometry& geometry, const GripperModel& gripper,
                  ViewRecord* view) {
   LabelFinger(geometry, gripper, options, options.finger_label, surface, threads, view);
 }
+
+namespace {
+
+// The `finger` labeler (labeler.h).
+class FingerMapsLabeler : public Labeler {
+ public:
+  void Label(const LabelContext& c, ViewRecord* view) const override {
+    LabelFinger(*c.geometry, *c.gripper, *c.options, *c.surface, c.threads, view);
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Labeler> MakeFingerLabeler() { return std::make_unique<FingerMapsLabeler>(); }
 
 }  // namespace bingrasp

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "annotate/labeler.h"
+
 namespace bingrasp {
 
 uint8_t RegionOfPoint(const BinRecord& bin, const AnnotateOptions& options,
@@ -39,5 +41,19 @@ void LabelRegion(const SceneGeometry& geometry, const AnnotateOptions& options,
   }
   view->labels_u8["region"] = std::move(region);
 }
+
+namespace {
+
+// The `region` labeler (labeler.h).
+class RegionLabeler : public Labeler {
+ public:
+  void Label(const LabelContext& c, ViewRecord* view) const override {
+    LabelRegion(*c.geometry, *c.options, *c.surface, view);
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Labeler> MakeRegionLabeler() { return std::make_unique<RegionLabeler>(); }
 
 }  // namespace bingrasp

@@ -39,7 +39,7 @@ TEST(Region, EmptyBinViewMatchesTheRuleAtEveryFloorPixel) {
   const ViewRecord view0 = TopDownView({0, 0, 0.8}, 320, 240, 250.0);  // table visible too
   ViewRecord view = view0;
   AnnotateOptions options;
-  options.finger = false;
+  options.labelers = {"suction", "region"};
   AnnotateView(g, GripperModel(), options, 2, &view);
   const SurfaceMap surface =
       CastPrimary(g, view.intrinsics, view.world_from_cam, options.approach, 2);

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "annotate/stride_fill.h"
+#include "annotate/labeler.h"
 
 namespace bingrasp {
 namespace {
@@ -441,5 +442,20 @@ void LabelSuction(const SceneGeometry& geometry, const GripperModel& gripper,
   view->scores["suction_seal"] = std::move(seal);
   view->scores["suction_wrench"] = std::move(wrench);
 }
+
+namespace {
+
+// The `suction` labeler (labeler.h): the scene's sweep index is shared by its views.
+class SuctionLabeler : public Labeler {
+ public:
+  void Label(const LabelContext& c, ViewRecord* view) const override {
+    LabelSuction(*c.geometry, *c.gripper, *c.options, *c.surface, c.threads, view, c.sweep_index);
+  }
+  bool uses_sweep_index() const override { return true; }
+};
+
+}  // namespace
+
+std::unique_ptr<Labeler> MakeSuctionLabeler() { return std::make_unique<SuctionLabeler>(); }
 
 }  // namespace bingrasp

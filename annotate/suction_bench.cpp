@@ -158,7 +158,7 @@ int main(int argc, char** argv) {
   }
   ViewRecord view =
       TopDownView({0.0, 0.0, 0.6}, 640, 480, 615.0);  // ~ D435 at 0.6 m: the bin fills the view
-  options.finger = false;
+  options.labelers = {"suction", "region"};
   options.stride = stride;
 
   double best_cast = 1e300, best_label = 1e300;

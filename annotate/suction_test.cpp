@@ -44,7 +44,7 @@ struct Labelled {
 Labelled Label(const SceneGeometry& geometry, ViewRecord view,
                const GripperModel& gripper = GripperModel(), int threads = 2,
                AnnotateOptions options = AnnotateOptions()) {
-  options.finger = false;
+  options.labelers = {"suction", "region"};
   Labelled out;
   out.surface =
       CastPrimary(geometry, view.intrinsics, view.world_from_cam, options.approach, threads);

@@ -116,8 +116,7 @@ annotate:                        # analytic labels (annotate/annotate.h); bingra
   approach: camera_axis          # camera_axis | world_down: reference axis of the approach
   region_edge_distance_m: 0.05   # labels/region: edge this close to a wall ...
   region_corner_distance_m: 0.08 # ... corner this close to two walls
-  suction: true                  # write suction labels
-  finger: true                   # write finger labels
+  labelers: [suction, finger, region]  # the labelers to run (annotate/labeler.h)
   smooth_normals: true           # vertex normals where they agree with the face ...
   smooth_normal_max_deg: 30      # ... within this angle
   invalid_depth: keep            # keep | ignore: labels of object pixels without sensor depth

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "annotate/labeler.h"
 #include "formats/assets.h"
 #include "formats/cli.h"
 #include "formats/dataset.h"
@@ -47,24 +48,23 @@ double RotationAngleDeg(const Eigen::Matrix4d& m) {
   return std::acos(c) * 180.0 / 3.14159265358979323846;
 }
 
-// Class fractions of a uint8 map with named classes.
+// Class fractions of a uint8 map, named by the labeler that writes it (annotate/labeler.h);
+// a map no labeler declares shows its values.
 ordered_json ClassFractions(const Raster<uint8_t>& r, const std::string& map_name) {
-  std::vector<std::pair<int, const char*>> classes;
-  if (map_name == "region") {
-    classes = {{0, "interior"}, {1, "edge"}, {2, "corner"}};
-  } else if (map_name == "suction_mode") {
-    classes = {{0, "none"}, {1, "plain"}, {2, "avoidance"}};
-  } else {
-    classes = {{0, "background"}, {1, "success"}, {2, "failure"}, {255, "ignore"}};
-  }
+  std::vector<LabelClass> classes = LabelMapClasses(map_name);
   std::vector<long long> counts(256, 0);
   for (uint8_t v : r.data) ++counts[v];
+  if (classes.empty()) {
+    for (int v = 0; v < 256; ++v) {
+      if (counts[v] > 0) classes.push_back({v, std::to_string(v)});
+    }
+  }
   ordered_json j = ordered_json::object();
   long long known = 0;
   const double n = std::max<size_t>(1, r.data.size());
-  for (const auto& [value, name] : classes) {
-    j[name] = counts[value] / n;
-    known += counts[value];
+  for (const auto& c : classes) {
+    j[c.name] = counts[c.value & 0xff] / n;
+    known += counts[c.value & 0xff];
   }
   if (known != static_cast<long long>(r.data.size())) {
     j["other_values"] = (static_cast<double>(r.data.size()) - known) / n;
