@@ -11,8 +11,9 @@
 #include <unordered_map>
 #include <vector>
 
-#include "annotate/stride_fill.h"
+#include "annotate/gripper_geometry.h"
 #include "annotate/labeler.h"
+#include "annotate/stride_fill.h"
 #include "annotate/suction.h"  // SurfaceNormalAt
 #include "formats/error.h"
 #include "formats/labels.h"
@@ -208,13 +209,14 @@ class FingerLabeler {
                 const SurfaceMap& surface)
       : geometry_(geometry),
         finger_(gripper.finger),
+        jaws_(MakeGripperGeometry(gripper)->Jaws(gripper)),
         annotate_options_(annotate_options),
         options_(options),
         surface_(surface) {
     bin_from_world_ = geometry.bin.world_from_bin.inverse();
     cos_friction_ = std::cos(std::atan(finger_.friction));
     for (double d : finger_.grasp_depths_m) {
-      if (d > 0.0 && d <= finger_.length_m) depths_.push_back(d);
+      if (d > 0.0 && d <= jaws_.length_m) depths_.push_back(d);
     }
     std::sort(depths_.rbegin(), depths_.rend());  // deepest first
     depths_.erase(std::unique(depths_.begin(), depths_.end()), depths_.end());
@@ -252,7 +254,8 @@ class FingerLabeler {
   RayHit IntersectSkippingWalls(Ray ray) const;
 
   const SceneGeometry& geometry_;
-  FingerModel finger_;
+  FingerModel finger_;                // friction, grip force, grasp depths, min opening
+  JawShape jaws_;                     // the jaws' shape, from the gripper type's geometry
   AnnotateOptions annotate_options_;  // normal smoothing, as for suction
   FingerLabelOptions options_;
   const SurfaceMap& surface_;
@@ -305,8 +308,7 @@ void FingerLabeler::BuildHeightMap(int threads, FingerLabelStats* stats) {
     ymin = std::min(ymin, p.y);
     ymax = std::max(ymax, p.y);
   }
-  const double reach =
-      std::hypot(finger_.max_opening_m / 2 + finger_.thickness_m, finger_.width_m / 2);
+  const double reach = std::hypot(jaws_.max_opening_m / 2 + jaws_.thickness_m, jaws_.width_m / 2);
   m.h = options_.cell_m;
   const double margin = reach + 4 * m.h;
   const double span = std::max(xmax - xmin, ymax - ymin) + 2 * margin + 8 * options_.cell_m;
@@ -420,8 +422,8 @@ void FingerLabeler::Rotate(const AngleTask& task, bool push, RotatedMaps* r) con
     Y0 = std::min(Y0, Y);
     Y1 = std::max(Y1, Y);
   }
-  const double reach_x = finger_.max_opening_m / 2 + finger_.thickness_m + 4 * m.h;
-  const double reach_y = finger_.width_m / 2 + 4 * m.h;
+  const double reach_x = jaws_.max_opening_m / 2 + jaws_.thickness_m + 4 * m.h;
+  const double reach_y = jaws_.width_m / 2 + 4 * m.h;
   X0 -= reach_x;
   X1 += reach_x;
   Y0 -= reach_y;
@@ -453,8 +455,8 @@ void FingerLabeler::Rotate(const AngleTask& task, bool push, RotatedMaps* r) con
       owner_row[I] = owner;
     }
   }
-  const int hw = static_cast<int>(std::ceil(finger_.width_m / (2 * m.h) - 1e-9));
-  const int ht = static_cast<int>(std::ceil(finger_.thickness_m / (2 * m.h) - 1e-9));
+  const int hw = static_cast<int>(std::ceil(jaws_.width_m / (2 * m.h) - 1e-9));
+  const int ht = static_cast<int>(std::ceil(jaws_.thickness_m / (2 * m.h) - 1e-9));
   WindowMin(r->depth, r->nx, r->ny, hw, false, &r->width_min, &r->scratch_a, &r->scratch_b);
   WindowMin(r->width_min, r->nx, r->ny, ht, true, &r->footprint_min, &r->scratch_a, &r->scratch_b);
 }
@@ -490,7 +492,7 @@ ExactResult FingerLabeler::ExactCheck(const RotatedMaps& r, int row, int xl, int
   const double X_left = r.X0 + (xl - kRayLeadCells) * m.h;
   const double X_right = r.X0 + (xr + 1 + kRayLeadCells) * m.h;
   const double span = X_right - X_left;
-  const double half_w = std::max(0.0, finger_.width_m / 2 - kPadInset_m);
+  const double half_w = std::max(0.0, jaws_.width_m / 2 - kPadInset_m);
   if (stats != nullptr) stats->exact_checks += 1;
   ExactResult result;
   double t_side[2] = {0.0, 0.0};
@@ -501,7 +503,7 @@ ExactResult FingerLabeler::ExactCheck(const RotatedMaps& r, int row, int xl, int
   for (int side = 0; side < 2; ++side) {
     const double top = side == 0 ? top_l : top_r;
     const double lo = level - kPadInset_m;
-    const double hi = std::min(lo, std::max(top, level - finger_.length_m) + kPadInset_m);
+    const double hi = std::min(lo, std::max(top, level - jaws_.length_m) + kPadInset_m);
     const double X = side == 0 ? X_left : X_right;
     const Eigen::Vector3d dir = side == 0 ? c : Eigen::Vector3d(-c);
     rays->clear();
@@ -541,7 +543,7 @@ ExactResult FingerLabeler::ExactCheck(const RotatedMaps& r, int row, int xl, int
   const double width = span - t_side[0] - t_side[1];
   result.width_m = static_cast<float>(width);
   result.quality = static_cast<float>(std::min(q_side[0], q_side[1]));
-  result.ok = width >= finger_.min_opening_m && width <= finger_.max_opening_m;
+  result.ok = width >= finger_.min_opening_m && width <= jaws_.max_opening_m;
   return result;
 }
 
@@ -550,9 +552,9 @@ void FingerLabeler::Evaluate(const AngleTask& task, bool push, const RotatedMaps
   const HeightMap& m = map_;
   const double h = m.h;
   const double cs = std::cos(task.phi), sn = std::sin(task.phi);
-  const int hw = static_cast<int>(std::ceil(finger_.width_m / (2 * h) - 1e-9));
-  const double half_open_cells = finger_.max_opening_m / (2 * h);
-  const double footprint_cells = (finger_.max_opening_m + finger_.thickness_m) / (2 * h);
+  const int hw = static_cast<int>(std::ceil(jaws_.width_m / (2 * h) - 1e-9));
+  const double half_open_cells = jaws_.max_opening_m / (2 * h);
+  const double footprint_cells = (jaws_.max_opening_m + jaws_.thickness_m) / (2 * h);
   const double quantum = options_.level_quantum_m;
   std::unordered_map<uint64_t, ExactResult> cache;
   cache.reserve(4096);

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "annotate/gripper_geometry.h"
 #include "formats/config.h"
 #include "formats/error.h"
 #include "formats/options.h"
@@ -68,6 +69,8 @@ void HousingModel::Declare(OptionTable* t) {
 
 void GripperModel::Declare(OptionTable* t) {
   t->Add("name", &name, "gripper name (recorded with the labels)");
+  t->Add("type", &type, "gripper geometry: the shapes its parts sweep (gripper_geometry.h)")
+      .Choices(GripperTypeNames());
   t->Rule(
       "name", [this] { return !name.empty(); }, "expected a non-empty gripper name");
   // A gripper file describes the whole gripper: a missing section is not silently default.

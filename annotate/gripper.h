@@ -53,6 +53,9 @@ struct HousingModel {
 
 struct GripperModel {
   std::string name = "rec-gripper-default";
+  // The shapes its parts sweep (annotate/gripper_geometry.h); the sections below hold the
+  // physical parameters they are built from.
+  std::string type = "rec";
   SuctionCupModel suction;
   FingerModel finger;
   HousingModel housing;

@@ -4,17 +4,15 @@
 #include <algorithm>
 #include <cmath>
 
-#include "annotate/stride_fill.h"
+#include "annotate/gripper_geometry.h"
 #include "annotate/labeler.h"
+#include "annotate/stride_fill.h"
 
 namespace bingrasp {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kGravity_m_s2 = 9.81;
-// Sweep rays stay this far inside part boundaries and short of the cup plane, so a surface
-// exactly flush with a part's face does not count as a collision.
-constexpr double kContactEps_m = 1e-4;
 constexpr int kCoarseRingPoints = 16;
 
 // Unit vector of `v` orthogonal to `n`, or of `fallback` when v is (nearly) parallel to n.
@@ -23,50 +21,6 @@ Eigen::Vector3d TangentOf(const Eigen::Vector3d& n, const Eigen::Vector3d& v,
   Eigen::Vector3d t = v - v.dot(n) * n;
   if (t.norm() < 1e-6) t = fallback - fallback.dot(n) * n;
   return t.normalized();
-}
-
-// The solids the gripper parts sweep from the standoff to the contact, inset by
-// kContactEps_m on every face (sides and front alike), so a surface flush with a part's face
-// is contact, not collision. The cup stops seal_tolerance short of the cup plane: the seal
-// test owns that slab.
-std::vector<SweptPart> BuildSweep(const GripperModel& g, bool fingers_rotated, double standoff,
-                                  bool cup_only = false) {
-  const SuctionCupModel& s = g.suction;
-  const FingerModel& f = g.finger;
-  const HousingModel& h = g.housing;
-  const double e = kContactEps_m;
-  const double finger_base_z = -(s.stroke_m + f.length_m);
-  std::vector<SweptPart> parts;
-  auto box = [&](double x0, double x1, double y0, double y1, double z_rear, double z_front) {
-    SweptPart part;
-    part.shape = SweptPart::Shape::kBox;
-    part.min = Eigen::Vector2d(x0 + e, y0 + e);
-    part.max = Eigen::Vector2d(x1 - e, y1 - e);
-    part.z0 = z_rear - standoff;
-    part.z1 = z_front - e;
-    if (part.z1 > part.z0 && (part.max.array() > part.min.array()).all()) parts.push_back(part);
-  };
-  auto disc = [&](double radius, double z_rear, double z_front) {
-    SweptPart part;
-    part.shape = SweptPart::Shape::kDisc;
-    part.radius = radius - e;
-    part.z0 = z_rear - standoff;
-    part.z1 = z_front - e;
-    if (part.z1 > part.z0 && part.radius > 0) parts.push_back(part);
-  };
-  // Likeliest collisions first: the cup and the fingers reach furthest.
-  disc(s.cup_radius_m, -s.cup_height_m, -s.seal_tolerance_m);
-  if (cup_only) return parts;
-  // f_rot turns each finger about its own long axis: its footprint's sides swap.
-  const double fx = fingers_rotated ? f.width_m : f.thickness_m;
-  const double fy = fingers_rotated ? f.thickness_m : f.width_m;
-  const double inner = f.max_opening_m / 2;
-  box(inner, inner + fx, -fy / 2, fy / 2, finger_base_z, -s.stroke_m);
-  box(-inner - fx, -inner, -fy / 2, fy / 2, finger_base_z, -s.stroke_m);
-  disc(s.rod_radius_m, finger_base_z, -s.cup_height_m);
-  box(-h.size_x_m / 2, h.size_x_m / 2, h.flat_side_offset_m - h.size_y_m, h.flat_side_offset_m,
-      finger_base_z - h.height_m, finger_base_z);
-  return parts;
 }
 
 }  // namespace
@@ -143,9 +97,10 @@ SuctionEvaluator::SuctionEvaluator(const SceneGeometry& geometry, const GripperM
     owned_index_ = std::make_unique<SweepIndex>(geometry);
     sweep_index_ = owned_index_.get();
   }
-  plain_sweep_ = BuildSweep(gripper, false, gripper.suction.standoff_m);
-  avoidance_sweep_ = BuildSweep(gripper, true, gripper.suction.standoff_m);
-  cup_sweep_ = BuildSweep(gripper, false, gripper.suction.standoff_m, true);
+  const std::unique_ptr<GripperGeometry> shape = MakeGripperGeometry(gripper);
+  plain_sweep_ = shape->SuctionSweep(gripper, false, false);
+  avoidance_sweep_ = shape->SuctionSweep(gripper, true, false);
+  cup_sweep_ = shape->SuctionSweep(gripper, false, true);
 }
 
 bool SuctionEvaluator::HitFromInside(const RayHit& hit, const Eigen::Vector3f& dir) const {

@@ -5,6 +5,8 @@
 # approach (towards the object), +x the fingers' closing direction (f_dft), flat side +y.
 # The values are plausible for a real gripper, not measurements of the paper's prototype.
 name: rec-gripper-default
+# Geometry type: which shapes the parts below sweep (annotate/gripper_geometry.h).
+type: rec
 
 suction:
   # Lip radius: SuctionNet-1Billion labels with a 1 cm ring; 20 mm diameter bellows cups
