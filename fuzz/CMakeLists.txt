@@ -4,7 +4,9 @@
 #   failed on: they stay as regression tests).
 # - -DBINGRASP_FUZZ=ON with clang (scripts/fuzz): each becomes bingrasp-fuzz-<target>, a
 #   libFuzzer binary with ASan + UBSan; only formats/ and the sources below are built.
-set(FUZZ_config_SOURCES ${CMAKE_SOURCE_DIR}/annotate/gripper.cpp)
+set(FUZZ_config_SOURCES ${CMAKE_SOURCE_DIR}/annotate/gripper.cpp
+                        ${CMAKE_SOURCE_DIR}/annotate/gripper_geometry.cpp
+                        ${CMAKE_SOURCE_DIR}/annotate/gripper_rec.cpp)
 set(FUZZ_labelme_SOURCES ${CMAKE_SOURCE_DIR}/reproject/hand_label.cpp
                           ${CMAKE_SOURCE_DIR}/reproject/capture.cpp)
 set(FUZZ_TARGETS mesh config labelme scene)
