@@ -160,9 +160,41 @@ std::vector<int> MatchObjects(const SceneRecord& scene, const AssetLibrary& libr
 }
 
 // The scene's annotate options with the command line's `annotate.*` overrides on top.
+// A scene config recorded before annotate.labelers existed says `suction: true|false` and
+// `finger: true|false` in its annotate: section (region was always written): the same
+// choice as a labelers list, so such files can still be re-labelled.
+std::string UpgradeAnnotateSection(const std::string& config_yaml) {
+  std::istringstream in(config_yaml);
+  std::string out, section;
+  std::vector<std::string> labelers;
+  bool old_keys = false;
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty() && line[0] != ' ' && line[0] != '#') section = line;
+    if (section.rfind("annotate:", 0) == 0) {
+      bool dropped = false;
+      for (const char* key : {"suction", "finger"}) {
+        const std::string prefix = std::string("  ") + key + ": ";
+        if (line.rfind(prefix, 0) == 0) {
+          old_keys = dropped = true;
+          if (line.substr(prefix.size()) == "true") labelers.push_back(key);
+        }
+      }
+      if (dropped) continue;
+    }
+    out += line + "\n";
+  }
+  if (!old_keys) return config_yaml;
+  labelers.push_back("region");
+  std::string list;
+  for (const std::string& l : labelers) list += (list.empty() ? "" : ", ") + l;
+  const size_t at = out.find("annotate:\n");
+  return out.insert(at + std::string("annotate:\n").size(), "  labelers: [" + list + "]\n");
+}
+
 AnnotateOptions OptionsOfScene(const SceneRecord& scene, const std::string& scene_path,
                                const std::vector<std::string>& sets) {
-  ConfigMap root = ConfigMap::LoadString(scene.config_yaml, scene_path + ":/config");
+  ConfigMap root =
+      ConfigMap::LoadString(UpgradeAnnotateSection(scene.config_yaml), scene_path + ":/config");
   for (const std::string& set : sets) root.Override(set);
   if (!root.Has("annotate")) return AnnotateOptions();
   return AnnotateOptions::FromConfig(root.GetMap("annotate"));

@@ -269,6 +269,24 @@ PY
     "$ann" "$tmp/gen/loose/scene_000000.h5" --objects "$repo/samples/objects.yaml"
   expect_in "rec-gripper-15mm-cup" "a loose file is re-labelled with the gripper its labels record"
 
+  # A scene recorded before annotate.labelers (annotate: suction: true, finger: true) can
+  # still be re-labelled, with the same labels.
+  if python_h5py "re-label of a scene with the old annotate keys"; then
+    mkdir -p "$tmp/gen/oldkeys/scenes" && cp "$ds/dataset.json" "$tmp/gen/oldkeys/" &&
+      cp "$scene" "$tmp/gen/oldkeys/scenes/"
+    /usr/bin/python3 - "$tmp/gen/oldkeys/scenes/scene_000000.h5" <<'PY'
+import sys, h5py
+with h5py.File(sys.argv[1], "r+") as f:
+    cfg = f.attrs["config"]
+    cfg = cfg.decode() if isinstance(cfg, bytes) else cfg
+    assert "  labelers: [suction, finger, region]\n" in cfg, cfg
+    f.attrs["config"] = cfg.replace("  labelers: [suction, finger, region]\n", "  suction: true\n  finger: true\n")
+PY
+    expect_exit 0 "annotate of a scene with the old annotate.suction/finger keys" \
+      "$ann" "$tmp/gen/oldkeys" --objects "$repo/samples/objects.yaml" --gripper "$repo/samples/gripper.yaml"
+    expect_exit 0 "its labels are unchanged" "$bin/bingrasp-inspect" --diff "$scene" "$tmp/gen/oldkeys/scenes/scene_000000.h5"
+  fi
+
   sed 's/views: 2/viewz: 2/' "$cfg" >"$tmp/gen/typo.yaml"
   expect_exit 2 "gen with a typo in the config" "$gen" --config "$tmp/gen/typo.yaml" --out "$tmp/gen/t"
   expect_in "viewz" "the typo is named"
