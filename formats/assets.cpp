@@ -1,6 +1,7 @@
 #include "formats/assets.h"
 
 #include <atomic>
+#include <cstdio>
 #include <exception>
 #include <thread>
 
@@ -59,6 +60,18 @@ Asset LoadOne(const Manifest& manifest, const ObjectSpec& spec, std::vector<std:
   }
   asset.mass_kg =
       spec.mass_kg ? *spec.mass_kg : *spec.density_kg_m3 * asset.mass_properties.volume_m3;
+  // Real scans come with wrong masses or units (5, 9 and 12,700 kg/m^3 in a public YCB set);
+  // solids lie between foam (~50) and tungsten (~19,300).
+  const double density = asset.mass_kg / asset.mass_properties.volume_m3;
+  if (density < kMinPlausibleDensityKgM3 || density > kMaxPlausibleDensityKgM3) {
+    char text[256];
+    std::snprintf(text, sizeof(text),
+                  "mass %.4g kg and mesh volume %.4g m^3 imply a density of %.4g kg/m^3, "
+                  "outside %.0f-%.0f (wrong mass, mesh unit, or an open or hollow scan?)",
+                  asset.mass_kg, asset.mass_properties.volume_m3, density, kMinPlausibleDensityKgM3,
+                  kMaxPlausibleDensityKgM3);
+    warns->push_back("object '" + spec.name + "': " + text);
+  }
   asset.sha256 = Sha256OfFile(spec.mesh_abspath);
   return asset;
 }

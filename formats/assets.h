@@ -19,6 +19,10 @@ struct Asset {
   std::string sha256;              // of the mesh file
 };
 
+// Densities (kg/m^3) outside this range draw a warning when assets are loaded.
+constexpr double kMinPlausibleDensityKgM3 = 50.0;
+constexpr double kMaxPlausibleDensityKgM3 = 20000.0;
+
 struct AssetLibrary {
   Manifest manifest;
   std::vector<Asset> assets;  // one per manifest object, same order

@@ -341,7 +341,7 @@ MergeReport MergeDataset(const std::string& dir, const MergeOptions& options) {
   ClassCounts classes;
   std::vector<int64_t> unsettled;
   int64_t settled = 0, objects = 0, spawned = 0, removed = 0;
-  double max_penetration_m = 0.0;
+  double max_penetration_m = 0.0, max_float_m = 0.0;
   bool first = true;
   std::string first_file;
   for (const auto& [index, rel] : files) {
@@ -390,6 +390,8 @@ MergeReport MergeDataset(const std::string& dir, const MergeOptions& options) {
     spawned += s.physics.spawned_objects;
     removed += s.physics.removed_objects;
     max_penetration_m = std::max(max_penetration_m, s.physics.max_penetration_m);
+    if (!std::isnan(s.physics.max_float_m))
+      max_float_m = std::max(max_float_m, s.physics.max_float_m);
     for (const ViewRecord& v : s.views) classes.Add(v);
   }
 
@@ -431,7 +433,8 @@ MergeReport MergeDataset(const std::string& dir, const MergeOptions& options) {
                    {"objects", objects},
                    {"spawned_objects", spawned},
                    {"removed_objects", removed},
-                   {"max_penetration_m", max_penetration_m}};
+                   {"max_penetration_m", max_penetration_m},
+                   {"max_float_m", max_float_m}};
   if (options.class_fractions) out["class_fractions"] = classes.Json();
   for (auto it = extra.begin(); it != extra.end(); ++it) {
     if (!out.contains(it.key()) && it.key() != "class_fractions") out[it.key()] = it.value();

@@ -111,11 +111,14 @@ ordered_json SceneJson(const std::string& path, const SceneRecord& s) {
   j["seed"] = s.seed;
   j["scene_index"] = s.scene_index;
   j["manifest"] = s.manifest_path;
-  j["physics"] = {{"settled", s.physics.settled},
-                  {"simulated_time_s", s.physics.simulated_time_s},
-                  {"max_penetration_m", s.physics.max_penetration_m},
-                  {"spawned_objects", s.physics.spawned_objects},
-                  {"removed_objects", s.physics.removed_objects}};
+  j["physics"] = {
+      {"settled", s.physics.settled},
+      {"simulated_time_s", s.physics.simulated_time_s},
+      {"max_penetration_m", s.physics.max_penetration_m},
+      {"max_float_m", std::isnan(s.physics.max_float_m) ? ordered_json(nullptr)
+                                                        : ordered_json(s.physics.max_float_m)},
+      {"spawned_objects", s.physics.spawned_objects},
+      {"removed_objects", s.physics.removed_objects}};
   j["bin"] = {
       {"inner_size_m", {s.bin.inner_size_m.x(), s.bin.inner_size_m.y(), s.bin.inner_size_m.z()}},
       {"wall_thickness_m", s.bin.wall_thickness_m},
@@ -216,8 +219,10 @@ void PrintScene(std::ostream& out, const ordered_json& j) {
   const auto& p = j["physics"];
   out << "  physics: " << (p["settled"].get<bool>() ? "settled" : "NOT settled") << " after "
       << Fmt("%.3f", p["simulated_time_s"].get<double>()) << " s, max penetration "
-      << Fmt("%.2f", 1000 * p["max_penetration_m"].get<double>()) << " mm, " << p["spawned_objects"]
-      << " spawned, " << p["removed_objects"] << " removed\n";
+      << Fmt("%.2f", 1000 * p["max_penetration_m"].get<double>()) << " mm, max float "
+      << (p["max_float_m"].is_number() ? Fmt("%.2f", 1000 * p["max_float_m"].get<double>()) + " mm"
+                                       : std::string("unknown"))
+      << ", " << p["spawned_objects"] << " spawned, " << p["removed_objects"] << " removed\n";
   const auto& b = j["bin"];
   out << "  bin: inner " << Fmt("%.0f", 1000 * b["inner_size_m"][0].get<double>()) << " x "
       << Fmt("%.0f", 1000 * b["inner_size_m"][1].get<double>()) << " x "

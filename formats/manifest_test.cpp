@@ -150,6 +150,25 @@ TEST(Assets, LoadsMeshesComputesMassAndNamesTheEntryOnFailure) {
   }
 }
 
+TEST(Assets, ImplausibleDensityFromMassAndVolumeIsAWarningNamingTheObject) {
+  TempDir dir;
+  WriteCube(dir.File("cube_mm.obj"), 40, 0.001);  // 64 cm^3
+  WriteText(dir.File("m.yaml"),
+            "objects:\n"
+            "  - {name: foam_ok, mesh: cube_mm.obj, unit: mm, mass_kg: 0.0040}\n"    // 62.5
+            "  - {name: too_light, mesh: cube_mm.obj, unit: mm, mass_kg: 0.0030}\n"  // 46.9
+            "  - {name: steel_ok, mesh: cube_mm.obj, unit: mm, mass_kg: 0.5}\n"      // 7812
+            "  - {name: too_heavy, mesh: cube_mm.obj, unit: mm, mass_kg: 1.3}\n");   // 20312
+  std::vector<std::string> warnings;
+  LoadAssets(LoadManifest(dir.File("m.yaml")), 1, &warnings);
+  ASSERT_EQ(warnings.size(), 2u);
+  std::string all = warnings[0] + "\n" + warnings[1];
+  EXPECT_NE(all.find("object 'too_light'"), std::string::npos) << all;
+  EXPECT_NE(all.find("object 'too_heavy'"), std::string::npos) << all;
+  EXPECT_NE(all.find("46.88 kg/m^3"), std::string::npos) << all;
+  EXPECT_NE(all.find("outside 50-20000"), std::string::npos) << all;
+}
+
 TEST(Assets, EmbeddedSamplesAreCleanSolids) {
   const char* env = std::getenv("BINGRASP_SOURCE_DIR");
   const std::string path = std::string(env ? env : ".") + "/samples/objects.yaml";

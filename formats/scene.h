@@ -41,6 +41,11 @@ struct SceneObject {
   double mass_kg = 0.0;
   double scale = 1.0;  // mesh-file coordinates x scale = metres in the object frame
   Eigen::Matrix4d world_from_object = Eigen::Matrix4d::Identity();
+  // Measured on the render meshes after settling (/objects/penetration_m, float_m; NaN if
+  // the file predates them): deepest point inside another object, the floor or a wall, and
+  // the distance to the nearest other surface (0 = touching), capped at 20 mm.
+  double penetration_m = 0.0;
+  double float_m = 0.0;
 };
 
 struct BinRecord {
@@ -53,7 +58,11 @@ struct BinRecord {
 struct PhysicsRecord {
   bool settled = false;
   double simulated_time_s = 0.0;
+  // Measured on the render meshes (not Bullet's proxies): the deepest point of an object
+  // inside another object, the floor or a wall, and the largest distance of an object from
+  // everything else (floating). Reported only: not a settle criterion.
   double max_penetration_m = 0.0;
+  double max_float_m = 0.0;
   int removed_objects = 0;  // ended outside the bin or on a wall top
   int spawned_objects = 0;
 };

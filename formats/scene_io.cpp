@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <mutex>
 #include <thread>
 
@@ -412,8 +413,10 @@ void WriteContents(hid_t file, const SceneRecord& scene, const std::vector<Image
     const size_t n = scene.objects.size();
     std::vector<std::string> names, paths, shas;
     std::vector<uint8_t> material;
-    std::vector<double> mass, scale, poses;
+    std::vector<double> mass, scale, poses, penetration, floating;
     for (const auto& o : scene.objects) {
+      penetration.push_back(o.penetration_m);
+      floating.push_back(o.float_m);
       names.push_back(o.name);
       paths.push_back(o.mesh_path);
       shas.push_back(o.mesh_sha256);
@@ -431,12 +434,15 @@ void WriteContents(hid_t file, const SceneRecord& scene, const std::vector<Image
     w.Numeric(g.get(), "scale", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n}, scale.data());
     w.Numeric(g.get(), "world_from_object", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n, 4, 4},
               poses.data());
+    w.Numeric(g.get(), "penetration_m", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n}, penetration.data());
+    w.Numeric(g.get(), "float_m", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n}, floating.data());
     const PhysicsRecord& p = scene.physics;
     w.AttrScalar<uint8_t>(g.get(), "settled", H5T_STD_U8LE, H5T_NATIVE_UINT8, p.settled ? 1 : 0);
     w.AttrScalar<double>(g.get(), "simulated_time_s", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
                          p.simulated_time_s);
     w.AttrScalar<double>(g.get(), "max_penetration_m", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
                          p.max_penetration_m);
+    w.AttrScalar<double>(g.get(), "max_float_m", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, p.max_float_m);
     w.AttrScalar<int32_t>(g.get(), "removed_objects", H5T_STD_I32LE, H5T_NATIVE_INT32,
                           p.removed_objects);
     w.AttrScalar<int32_t>(g.get(), "spawned_objects", H5T_STD_I32LE, H5T_NATIVE_INT32,
@@ -824,6 +830,13 @@ SceneRecord ReadSceneLocked(const std::string& path, const SceneReadOptions& opt
     const auto mass = r.Doubles("/objects/mass_kg", {n});
     const auto scale = r.Doubles("/objects/scale", {n});
     const auto poses = r.Doubles("/objects/world_from_object", {n, 4, 4});
+    // Render-mesh figures per object: absent from files written before them (NaN).
+    auto optional_doubles = [&](const char* path) {
+      if (H5Lexists(file.get(), path, H5P_DEFAULT) > 0) return r.Doubles(path, {n});
+      return std::vector<double>(n, std::numeric_limits<double>::quiet_NaN());
+    };
+    const auto penetration = optional_doubles("/objects/penetration_m");
+    const auto floating = optional_doubles("/objects/float_m");
     std::vector<uint8_t> material(n);
     {
       Hid d = r.Dataset("/objects/material");
@@ -845,6 +858,8 @@ SceneRecord ReadSceneLocked(const std::string& path, const SceneReadOptions& opt
       o.material = static_cast<MaterialClass>(material[i]);
       o.mass_kg = mass[i];
       o.scale = scale[i];
+      o.penetration_m = penetration[i];
+      o.float_m = floating[i];
       for (int a = 0; a < 4; ++a) {
         for (int b = 0; b < 4; ++b) o.world_from_object(a, b) = poses[16 * i + 4 * a + b];
       }
@@ -857,6 +872,11 @@ SceneRecord ReadSceneLocked(const std::string& path, const SceneReadOptions& opt
         r.AttrNumber<double>(g.get(), "/objects", "simulated_time_s", H5T_NATIVE_DOUBLE);
     s.physics.max_penetration_m =
         r.AttrNumber<double>(g.get(), "/objects", "max_penetration_m", H5T_NATIVE_DOUBLE);
+    // Files written before render-mesh gaps were measured lack max_float_m: NaN = unknown.
+    s.physics.max_float_m =
+        H5Aexists(g.get(), "max_float_m") > 0
+            ? r.AttrNumber<double>(g.get(), "/objects", "max_float_m", H5T_NATIVE_DOUBLE)
+            : std::numeric_limits<double>::quiet_NaN();
     s.physics.removed_objects =
         r.AttrNumber<int32_t>(g.get(), "/objects", "removed_objects", H5T_NATIVE_INT32);
     s.physics.spawned_objects =

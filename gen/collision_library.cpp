@@ -339,6 +339,7 @@ CollisionLibrary CollisionLibrary::Build(const AssetLibrary& assets, const Physi
                                          int jobs, std::vector<std::string>* warnings) {
   CollisionLibrary library;
   library.models.resize(assets.assets.size());
+  library.surfaces.resize(assets.assets.size());
   library.cache_dir = options.ResolvedCacheDir();
   std::mutex mutex;
   auto warn = [&](const std::string& text) {
@@ -396,6 +397,7 @@ CollisionLibrary CollisionLibrary::Build(const AssetLibrary& assets, const Physi
         }
       }
       SetExtents(&model);
+      library.surfaces[i] = std::make_shared<SurfaceQuery>(asset.mesh);
     }
   };
   int threads =

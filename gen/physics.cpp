@@ -74,6 +74,15 @@ void PhysicsOptions::Declare(OptionTable* t) {
   t->Add("settle_angular_speed_rad_s", &settle_angular_speed_rad_s, "... and turning slower ...")
       .Range(1e-6, 100.0);
   t->Add("settle_duration_s", &settle_duration_s, "... for this long").Range(0.0, 60.0);
+  t->Add("static_check_s", &static_check_s,
+         "... and still for this long with the extra damping off, nothing asleep")
+      .Range(0.0, 60.0);
+  t->Add("static_tolerance_m", &static_tolerance_m,
+         "... no surface point moving more than this during that check")
+      .Range(1e-6, 1.0);
+  t->Add("static_rolling_friction", &static_rolling_friction,
+         "rolling friction lever arm (m) during the static check")
+      .Range(0.0, 1.0);
   t->Add("spawn_clearance_m", &spawn_clearance_m, "gap below each spawn wave").Range(0.0, 1.0);
   t->Add("wave_size", &wave_size, "objects dropped together").Range(1, 1000);
   t->Add("wave_interval_s", &wave_interval_s, "simulated time between waves").Range(0.0, 60.0);
@@ -258,7 +267,8 @@ void MakeShape(const CollisionModel& model, double scale, double margin_m, Body*
 SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& collision,
                            const BinOptions& bin_options,
                            const ObjectSamplingOptions& object_options, const PhysicsOptions& po,
-                           uint64_t seed, int64_t scene_index) {
+                           uint64_t seed, int64_t scene_index,
+                           const std::vector<Eigen::Matrix4d>* start_world_from_object) {
   if (assets.assets.empty()) throw InputError("the object manifest has no objects");
   if (collision.models.size() != assets.assets.size()) {
     throw WorkError("collision library does not match the asset library");
@@ -292,6 +302,11 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
   const Eigen::Matrix4d bin_from_world = InverseRigid(bin.world_from_bin);
 
   std::vector<Body> bodies;  // outlives the world, which refers to the bodies until it dies
+  auto ScaledObjectFromBody = [&](const Body& b) {
+    Eigen::Matrix4d object_from_body = collision.models[b.asset].object_from_body;
+    object_from_body.topRightCorner<3, 1>() *= b.scale;
+    return object_from_body;
+  };
   World world(po);
   auto add_box = [&](const Eigen::Vector3d& size_m, const Eigen::Vector3d& centre_in_bin) {
     auto box = std::make_unique<btBoxShape>(ToBt(size_m / 2));
@@ -319,8 +334,9 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
 
   // The objects: count, assets by weight, scale jitter.
   RandomStream object_rng(seed, scene_index, "objects");
-  const int count =
+  int count =
       static_cast<int>(object_rng.UniformInt(object_options.count_min, object_options.count_max));
+  if (start_world_from_object) count = static_cast<int>(start_world_from_object->size());
   double total_weight = 0.0;
   for (const auto& a : assets.assets) total_weight += a.spec.weight;
   bodies.resize(count);
@@ -400,6 +416,9 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
       Eigen::Vector4d p_in_world = bin.world_from_bin * Eigen::Vector4d(x, y, z, 1);
       btTransform pose(UniformRotation(&spawn_rng),
                        btVector3(p_in_world.x(), p_in_world.y(), p_in_world.z()));
+      if (start_world_from_object) {
+        pose = PoseToBt((*start_world_from_object)[next_spawn] * ScaledObjectFromBody(b));
+      }
       b.body->setWorldTransform(pose);
       world.world().addRigidBody(b.body.get());
       b.in_world = true;
@@ -423,9 +442,67 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
       std::max(1, static_cast<int>(std::ceil(po.settle_duration_s * po.step_hz)));
   int step = 0;
   double next_wave_s = 0.0;
-  double last_wave_s = 0.0;
+  double damping_clock_s = 0.0;  // the extra damping starts settle_damping_after_s after this
   bool damped = false;
-  // Steps until every spawned object has been calm for settle_duration_s (or the cap).
+  const int check_needed = static_cast<int>(std::ceil(po.static_check_s * po.step_hz));
+  const int release_steps = static_cast<int>(std::ceil(0.1 * po.step_hz));
+  int check_start = -1;  // step the undamped static check began, -1 = not checking
+  auto set_damping = [&](bool extra) {
+    for (Body& b : bodies) {
+      if (extra) {
+        b.body->setDamping(po.settle_linear_damping, po.settle_angular_damping);
+      } else {
+        b.body->setDamping(po.linear_damping, po.angular_damping);
+      }
+    }
+    damped = extra;
+  };
+  // Rolling friction stops cans rolling for ever while a pile forms, but it would also
+  // hold a box on its edge: the static check (and the fall after a failed one) goes without.
+  auto set_rolling_friction = [&](double lever_m) {
+    for (Body& b : bodies) {
+      b.body->setRollingFriction(lever_m);
+      b.body->setSpinningFriction(lever_m);
+    }
+  };
+  // The static check: extra damping and rolling friction off, every body awake (a sleeping
+  // body never tips); it passes when nothing moves by more than static_tolerance_m.
+  std::vector<btTransform> check_poses(count);
+  auto begin_check = [&]() {
+    set_damping(false);
+    set_rolling_friction(po.static_rolling_friction);
+    for (int i = 0; i < count; ++i) {
+      if (!bodies[i].in_world) continue;
+      bodies[i].body->forceActivationState(DISABLE_DEACTIVATION);
+      check_poses[i] = bodies[i].body->getWorldTransform();
+    }
+    check_start = step;
+  };
+  // Largest displacement of any body's surface since the check began (bounded by the
+  // centre's displacement plus the bounding radius times the turn).
+  auto moved_since_check = [&]() {
+    double worst = 0.0;
+    for (int i = 0; i < count; ++i) {
+      if (!bodies[i].in_world) continue;
+      const btTransform& now = bodies[i].body->getWorldTransform();
+      const btTransform& then = check_poses[i];
+      const double shift = (now.getOrigin() - then.getOrigin()).length();
+      const double turn = (then.getRotation().inverse() * now.getRotation()).getAngle();
+      worst = std::max(worst, shift + bodies[i].radius_m * std::min(turn, 2 * kPi - turn));
+    }
+    return worst;
+  };
+  auto end_check = [&]() {
+    // Awake again with a fresh sleep clock, or a body would fall asleep mid-fall.
+    for (Body& b : bodies) {
+      if (!b.in_world) continue;
+      b.body->forceActivationState(ACTIVE_TAG);
+      b.body->setDeactivationTime(0.0);
+    }
+    check_start = -1;
+  };
+  // Steps until every spawned object has been calm for settle_duration_s and then, with the
+  // extra damping released, for static_check_s more (or the cap).
   auto settle = [&](int step_limit) {
     int calm = 0;
     while (step < step_limit) {
@@ -433,14 +510,13 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
       if (next_spawn < count && now_s >= next_wave_s && spawn_zone_clear()) {
         spawn_wave();
         next_wave_s = now_s + po.wave_interval_s;
-        last_wave_s = now_s;
+        damping_clock_s = now_s;
         calm = 0;
       }
-      if (!damped && next_spawn >= count && now_s >= last_wave_s + po.settle_damping_after_s) {
-        for (Body& b : bodies) {
-          b.body->setDamping(po.settle_linear_damping, po.settle_angular_damping);
-        }
-        damped = true;
+      if (!damped && check_start < 0 && next_spawn >= count &&
+          now_s >= damping_clock_s + po.settle_damping_after_s) {
+        set_damping(true);
+        set_rolling_friction(po.rolling_friction);
       }
       world.world().stepSimulation(dt, 0, dt);
       ++step;
@@ -462,9 +538,33 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
           break;
         }
       }
+      if (check_start >= 0) {
+        // Releasing the damping and waking sleepers gives every contact a small jolt (up
+        // to ~1 mm): poses are compared from release_steps on.
+        if (step - check_start == release_steps) {
+          for (int i = 0; i < count; ++i) {
+            if (bodies[i].in_world) check_poses[i] = bodies[i].body->getWorldTransform();
+          }
+        }
+        if (step - check_start > release_steps && moved_since_check() > po.static_tolerance_m) {
+          // It moved without the extra damping: it was held, not resting. Let it move
+          // freely for another static_check_s (what tips, tips), then damp again.
+          end_check();
+          damping_clock_s = step * dt - po.settle_damping_after_s + po.static_check_s;
+          calm = 0;
+        } else if (step - check_start >= release_steps + check_needed) {
+          end_check();
+          return true;
+        }
+        continue;
+      }
       calm = all_calm ? calm + 1 : 0;
-      if (next_spawn >= count && calm >= calm_needed) return true;
+      if (next_spawn >= count && calm >= calm_needed) {
+        if (check_needed <= 0) return true;
+        begin_check();
+      }
     }
+    if (check_start >= 0) end_check();
     return false;
   };
 
@@ -523,24 +623,11 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
     settled = settle(std::min(limit, step + max_steps));
   }
 
-  // Deepest penetration among resting objects (Bullet's signed contact distance).
-  world.world().performDiscreteCollisionDetection();
-  double min_distance_m = 0.0;
-  btDispatcher* dispatcher = world.world().getDispatcher();
-  for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
-    const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
-    for (int p = 0; p < manifold->getNumContacts(); ++p) {
-      min_distance_m = std::min<double>(min_distance_m, manifold->getContactPoint(p).getDistance());
-    }
-  }
-
   for (int i = 0; i < count; ++i) {
     Body& b = bodies[i];
     if (!b.in_world) continue;
     const Asset& asset = assets.assets[b.asset];
-    const CollisionModel& model = collision.models[b.asset];
-    Eigen::Matrix4d object_from_body = model.object_from_body;
-    object_from_body.topRightCorner<3, 1>() *= b.scale;
+    const Eigen::Matrix4d object_from_body = ScaledObjectFromBody(b);
     SceneObject object;
     object.name = asset.spec.name;
     object.mesh_path = asset.spec.mesh_path;
@@ -556,9 +643,33 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
     if (b.in_world) world.world().removeRigidBody(b.body.get());
     b.in_world = false;
   }
+  // Penetration and gaps on the render meshes, the ones the views show.
+  std::vector<PlacedSurface> placed;
+  for (size_t i = 0; i < out.objects.size(); ++i) {
+    const int asset = out.asset_of_object[i];
+    if (asset >= static_cast<int>(collision.surfaces.size()) || !collision.surfaces[asset]) {
+      throw WorkError("collision library has no render-mesh queries");
+    }
+    PlacedSurface p;
+    p.surface = collision.surfaces[asset].get();
+    const double jitter = out.objects[i].scale / assets.assets[asset].spec.metres_per_unit;
+    p.world_from_mesh = out.objects[i].world_from_object;
+    p.world_from_mesh.topLeftCorner<3, 3>() *= jitter;
+    placed.push_back(p);
+  }
+  out.contacts = MeasureMeshContacts(placed, bin);
+  for (size_t i = 0; i < out.objects.size(); ++i) {
+    out.objects[i].penetration_m = out.contacts.depth_m[i];
+    out.objects[i].float_m = out.contacts.float_m[i];
+  }
+  const double penetration_m =
+      std::max({out.contacts.max_overlap_m, out.contacts.max_floor_m, out.contacts.max_wall_m});
+  out.static_rest = settled;
+  // Reported, not a settle criterion: Bullet's proxies decide how the pile rests.
   out.physics.settled = settled;
   out.physics.simulated_time_s = step * dt;
-  out.physics.max_penetration_m = -min_distance_m;
+  out.physics.max_penetration_m = penetration_m;
+  out.physics.max_float_m = out.contacts.max_float_m;
   out.physics.removed_objects = removed;
   out.physics.spawned_objects = next_spawn;
   out.sim_steps = step;

@@ -20,6 +20,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,8 @@
 #include "formats/config.h"
 #include "formats/manifest.h"
 #include "formats/scene.h"
+#include "gen/mesh_contact.h"
+#include "geometry/surface_query.h"
 
 namespace bingrasp {
 
@@ -73,10 +76,22 @@ struct PhysicsOptions {
   double settle_linear_speed_m_s = 0.01;    // settled: every object slower than this ...
   double settle_angular_speed_rad_s = 0.1;  // ... and turning slower than this ...
   double settle_duration_s = 0.5;           // ... for this long
-  double spawn_clearance_m = 0.02;          // gap between spawned objects and everything below
-  int wave_size = 8;                        // objects spawned together
-  double wave_interval_s = 0.3;             // simulated time between waves
-  int solver_iterations = 30;               // sequential impulse iterations per step
+  // Static-rest check (off when 0): after the calm criterion, still for this long with the
+  // extra settle damping released, rolling friction lowered to static_rolling_friction and
+  // nothing asleep; after a 0.1 s release transient no surface point may move more than
+  // static_tolerance_m, else the objects move on freely, are damped again and re-checked.
+  // An object balanced on an edge, held by damping and rolling friction, falls here. Off by
+  // default: undamped Bullet piles of the sample objects creep, so with it on only 33-83 %
+  // of 20-object sample scenes pass within max_sim_time_s (100 % without).
+  double static_check_s = 0.0;
+  double static_tolerance_m = 0.001;
+  // Rolling friction lever (m) during the check: rolling_friction (0.01) would hold a box on
+  // an edge 7 mm off balance; 0.001 only 0.7 mm off.
+  double static_rolling_friction = 0.001;
+  double spawn_clearance_m = 0.02;  // gap between spawned objects and everything below
+  int wave_size = 8;                // objects spawned together
+  double wave_interval_s = 0.3;     // simulated time between waves
+  int solver_iterations = 30;       // sequential impulse iterations per step
   // Bullet contact margin; hulls are shrunk by it so surfaces stay where the mesh is. 1 mm
   // leaves piles jittering for seconds, 2 mm settles them.
   double collision_margin_m = 0.002;
@@ -126,6 +141,9 @@ struct CollisionModel {
 // shared by all workers.
 struct CollisionLibrary {
   std::vector<CollisionModel> models;
+  // Closest-point / inside queries on each asset's render mesh (same order), for measuring
+  // penetration and floating of settled scenes on the meshes that are rendered.
+  std::vector<std::shared_ptr<const SurfaceQuery>> surfaces;
   int num_decomposed = 0;  // decompositions computed in this build
   int num_from_cache = 0;  // decompositions read from the cache
   std::string cache_dir;   // where decompositions were cached ("" if caching failed)
@@ -142,17 +160,26 @@ struct SettledScene {
   std::vector<int> asset_of_object;  // library index of objects[i]
   BinRecord bin;
   PhysicsRecord physics;
-  double table_z_m = 0.0;  // world z of the table top
-  int sim_steps = 0;       // steps taken (for benchmarks)
+  double table_z_m = 0.0;    // world z of the table top
+  int sim_steps = 0;         // steps taken (for benchmarks)
+  MeshContacts contacts;     // render-mesh penetration and floating of `objects` (same order)
+  bool static_rest = false;  // Bullet's bodies rested through the undamped check
 };
 
 // Samples a bin and objects for (seed, scene_index), drops the objects and simulates until
 // they settle or max_sim_time_s passes. Objects whose centre of mass ends outside the bin's
 // inner box (including on a wall top) are removed, counted, and the rest settled again.
+// `settled` in the result means: calm for settle_duration_s and then (if static_check_s > 0)
+// statically resting through the undamped check. max_penetration_m, max_float_m and each
+// object's penetration_m / float_m are measured on the render meshes (reported, not a
+// settle criterion).
+// `start_world_from_object` (tests): if given, its size is the object count and object i
+// starts at that pose (mesh frame in world) instead of a random drop.
 SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& collision,
                            const BinOptions& bin_options,
                            const ObjectSamplingOptions& object_options,
                            const PhysicsOptions& physics_options, uint64_t seed,
-                           int64_t scene_index);
+                           int64_t scene_index,
+                           const std::vector<Eigen::Matrix4d>* start_world_from_object = nullptr);
 
 }  // namespace bingrasp

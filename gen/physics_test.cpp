@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -16,6 +18,7 @@
 #include "formats/manifest.h"
 #include "formats/primitives.h"
 #include "testing/collision_fixtures.h"
+#include "testing/mesh_check.h"
 
 namespace bingrasp {
 namespace {
@@ -81,13 +84,25 @@ Eigen::Vector3d CentreInBin(const SettledScene& scene, int i, const AssetLibrary
   return (bin_from_world * w_o * com_in_object).head<3>();
 }
 
-TEST(PhysicsTest, BoxRestsFlatOnTheFloorAtHalfItsHeight) {
-  TempDir cache("box");
-  const Eigen::Vector3d size_m(0.10, 0.07, 0.05);
+// One procedural box with its collision library (cache in its own folder).
+struct OneBox {
+  OneBox(const std::string& name, const Eigen::Vector3d& size_m, double mass_kg)
+      : cache(name), physics(TestPhysics(cache.str())) {
+    assets.assets.push_back(MakeProceduralAsset(name, MakeBox(size_m), mass_kg));
+    lib = CollisionLibrary::Build(assets, physics, 1);
+  }
+  TempDir cache;
+  PhysicsOptions physics;
   AssetLibrary assets;
-  assets.assets.push_back(MakeProceduralAsset("box", MakeBox(size_m), 0.3));
-  PhysicsOptions physics = TestPhysics(cache.str());
-  CollisionLibrary lib = CollisionLibrary::Build(assets, physics, 1);
+  CollisionLibrary lib;
+};
+
+TEST(PhysicsTest, BoxRestsFlatOnTheFloorAtHalfItsHeight) {
+  const Eigen::Vector3d size_m(0.10, 0.07, 0.05);
+  OneBox box("box", size_m, 0.3);
+  const AssetLibrary& assets = box.assets;
+  const PhysicsOptions& physics = box.physics;
+  const CollisionLibrary& lib = box.lib;
   ASSERT_EQ(lib.models[0].kind, CollisionShape::kHull);
   ObjectSamplingOptions objects;
   objects.count_min = objects.count_max = 1;
@@ -108,18 +123,16 @@ TEST(PhysicsTest, BoxRestsFlatOnTheFloorAtHalfItsHeight) {
   }
 }
 
-TEST(PhysicsTest, TwentySampleObjectsSettleInsideTheBinWithoutPenetration) {
+TEST(PhysicsTest, TwentySampleObjectsRestInsideTheBinAndMeshContactsAreMeasured) {
   AssetLibrary assets = SampleAssets();
   PhysicsOptions physics = TestPhysics(SharedCacheDir());
   CollisionLibrary lib = CollisionLibrary::Build(assets, physics, 0);
   ObjectSamplingOptions objects;
   objects.count_min = objects.count_max = 20;
   SettledScene scene = SimulateScene(assets, lib, BinOptions(), objects, physics, 11, 0);
-  EXPECT_TRUE(scene.physics.settled);
   EXPECT_EQ(scene.physics.spawned_objects, 20);
   EXPECT_EQ(static_cast<int>(scene.objects.size()) + scene.physics.removed_objects, 20);
   EXPECT_LE(scene.physics.removed_objects, 1);
-  EXPECT_LT(scene.physics.max_penetration_m, 0.002);
   const Eigen::Vector3d inner = scene.bin.inner_size_m;
   for (size_t i = 0; i < scene.objects.size(); ++i) {
     Eigen::Vector3d com = CentreInBin(scene, static_cast<int>(i), assets, lib);
@@ -127,6 +140,54 @@ TEST(PhysicsTest, TwentySampleObjectsSettleInsideTheBinWithoutPenetration) {
     EXPECT_LE(std::abs(com.y()), inner.y() / 2) << scene.objects[i].name;
     EXPECT_GE(com.z(), 0.0) << scene.objects[i].name;
   }
+  // The reported penetration and float are those of the render meshes. An independent check
+  // (vertical-ray winding numbers, grid-searched distances up to 4 mm) looks at vertices
+  // only; gen also samples the triangles, so it finds at least that penetration and at most
+  // that float (to 0.1 mm).
+  const meshcheck::Result check = meshcheck::Check(scene.objects, scene.bin, assets);
+  const double check_penetration = std::max({check.overlap_m, check.floor_m, check.wall_m});
+  EXPECT_GE(std::min(scene.physics.max_penetration_m, 0.004) + 1e-4,
+            std::min(check_penetration, 0.004))
+      << "independent check: " << check.worst_overlap;
+  EXPECT_LE(std::min(scene.physics.max_float_m, 0.004), check.gap_m + 1e-4) << check.worst_gap;
+  double deepest = 0.0;
+  for (const SceneObject& o : scene.objects) deepest = std::max(deepest, o.penetration_m);
+  EXPECT_DOUBLE_EQ(deepest, scene.physics.max_penetration_m);
+  // Settled is Bullet's static rest; the render-mesh figures are reported, not a criterion.
+  EXPECT_EQ(scene.physics.settled, scene.static_rest);
+  EXPECT_TRUE(scene.physics.settled);
+}
+
+// A long box dropped onto one edge, nearly balanced (faces at 42 and 48 degrees): rolling
+// friction and the settle damping could hold it there; a static rest is flat on a face.
+TEST(PhysicsTest, BoxDroppedOnItsEdgeSettlesFlat) {
+  OneBox box("long_box", Eigen::Vector3d(0.16, 0.03, 0.03), 0.4);
+  const AssetLibrary& assets = box.assets;
+  const CollisionLibrary& lib = box.lib;
+  PhysicsOptions physics = box.physics;
+  physics.static_check_s = 0.3;  // the static-rest check (off by default)
+  const double tilt = 42.0 * M_PI / 180.0;
+  const double lowest = 0.015 * (std::cos(tilt) + std::sin(tilt));  // edge below the centre
+  Eigen::Matrix4d start = Eigen::Matrix4d::Identity();
+  start.block<3, 3>(0, 0) = Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  start(2, 3) = lowest + 0.002;
+  BinOptions bin;
+  bin.position_jitter_m = 0;
+  bin.yaw_jitter_rad = 0;
+  const std::vector<Eigen::Matrix4d> starts = {start};
+  SettledScene scene =
+      SimulateScene(assets, lib, bin, ObjectSamplingOptions(), physics, 3, 0, &starts);
+  ASSERT_EQ(scene.objects.size(), 1u);
+  EXPECT_TRUE(scene.static_rest);
+  const Eigen::Matrix4d& w_o = scene.objects[0].world_from_object;
+  // Face down: a 30 mm axis vertical within 1 degree, the centre 15 mm above the floor.
+  const double up = std::max(std::abs(w_o(2, 1)), std::abs(w_o(2, 2)));
+  EXPECT_GT(up, std::cos(1.0 * M_PI / 180.0));
+  EXPECT_NEAR(w_o(2, 3), 0.015, 5e-4);
+  const meshcheck::Result check = meshcheck::Check(scene.objects, scene.bin, assets);
+  EXPECT_LT(check.floor_m, 5e-4);
+  EXPECT_LT(check.gap_m, 5e-4);
+  EXPECT_TRUE(scene.physics.settled);
 }
 
 TEST(PhysicsTest, SameSeedGivesIdenticalPosesInAnyThreadOtherIndexDiffers) {

@@ -172,7 +172,7 @@ void PrepareOut(const GenCommand& command, const GenContext& context, const Scen
 
 struct RunTally {
   int64_t made = 0, skipped_done = 0, skipped_busy = 0, failed = 0, views = 0, settled = 0;
-  double max_penetration_m = 0.0, sim_time_s = 0.0;
+  double max_penetration_m = 0.0, max_float_m = 0.0, sim_time_s = 0.0;
 };
 
 }  // namespace
@@ -256,6 +256,7 @@ int RunScenes(const GenCommand& command, GenContext& context, const SceneRange& 
     tally.views += static_cast<int64_t>(scene.views.size());
     tally.settled += scene.physics.settled ? 1 : 0;
     tally.max_penetration_m = std::max(tally.max_penetration_m, scene.physics.max_penetration_m);
+    tally.max_float_m = std::max(tally.max_float_m, scene.physics.max_float_m);
     tally.sim_time_s += scene.physics.simulated_time_s;
     ++finished;
     const double elapsed_s = NowS() - loop_start_s;
@@ -309,13 +310,13 @@ int RunScenes(const GenCommand& command, GenContext& context, const SceneRange& 
   char summary[512];
   std::snprintf(summary, sizeof(summary),
                 "bingrasp-gen: made %lld scenes, %lld views (%lld settled) in %s; skipped %lld "
-                "already made, %lld being made by another run; %lld failed; max penetration "
-                "%.2f mm; %.1f s",
+                "already made, %lld being made by another run; %lld failed; render meshes: max "
+                "penetration %.2f mm, max float %.2f mm; %.1f s",
                 static_cast<long long>(tally.made), static_cast<long long>(tally.views),
                 static_cast<long long>(tally.settled), out.string().c_str(),
                 static_cast<long long>(tally.skipped_done),
                 static_cast<long long>(tally.skipped_busy), static_cast<long long>(tally.failed),
-                tally.max_penetration_m * 1e3, wall_s);
+                tally.max_penetration_m * 1e3, tally.max_float_m * 1e3, wall_s);
   log.Line(summary, true);
   if (command.merge) {
     log.Line("bingrasp-gen: dataset.json: " + std::to_string(report.scenes) + " scenes, " +

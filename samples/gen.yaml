@@ -25,7 +25,10 @@ physics:
   max_sim_time_s: 8              # cap on simulated time per scene
   settle_linear_speed_m_s: 0.01  # settled: all objects slower than 1 cm/s ...
   settle_angular_speed_rad_s: 0.1  # ... and 0.1 rad/s ...
-  settle_duration_s: 0.5         # ... for 0.5 s
+  settle_duration_s: 0.5         # ... for 0.5 s ...
+  static_check_s: 0              # then still this long with extra damping off (0 = no check;
+  static_tolerance_m: 0.001      #   0.3 makes boxes fall off their edges but leaves 17-67 %
+  static_rolling_friction: 0.001 #   of sample piles creeping): no point moving more than this
   spawn_clearance_m: 0.02        # gap below each spawn wave
   wave_size: 8                   # objects dropped together
   wave_interval_s: 0.3           # simulated time between waves

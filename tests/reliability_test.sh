@@ -119,7 +119,8 @@ f['/views/000'].create_dataset('instance', data=d)"
   h5edit "$s" "f.attrs['generator_version'] = 'bingrasp-reproject 0.1.0'
 for k in ('name', 'mesh_path', 'mesh_sha256'):
     del f['/objects/' + k]; f['/objects'].create_dataset(k, (0,), dtype=h5py.string_dtype())
-for k, t in (('material', np.uint8), ('mass_kg', np.float64), ('scale', np.float64)):
+for k, t in (('material', np.uint8), ('mass_kg', np.float64), ('scale', np.float64),
+             ('penetration_m', np.float64), ('float_m', np.float64)):
     del f['/objects/' + k]; f['/objects'].create_dataset(k, (0,), dtype=t)
 del f['/objects/world_from_object']; f['/objects'].create_dataset('world_from_object', (0, 4, 4))
 for v in ('000', '001'):
