@@ -247,14 +247,6 @@ struct Tally {
 
 double Percent(long long a, long long b) { return b > 0 ? 100.0 * a / b : 0.0; }
 
-// The dataset folder a scene file belongs to (DIR/scenes/scene_X.h5 with DIR/dataset.json),
-// or "" when it is a loose file.
-std::string DatasetOf(const std::string& input) {
-  if (fs::is_directory(input)) return fs::exists(fs::path(input) / "dataset.json") ? input : "";
-  const fs::path dir = fs::path(input).parent_path().parent_path();
-  return fs::exists(dir / "dataset.json") ? dir.string() : "";
-}
-
 // The gripper to label with: --gripper, else the one the labels were made with (recorded in
 // dataset.json by gen and by every annotate run), never silently the default.
 ConfigMap ResolveGripperConfig(const Options& opt, const std::string& dataset,
@@ -278,7 +270,7 @@ ConfigMap ResolveGripperConfig(const Options& opt, const std::string& dataset,
   // A loose scene file: the gripper its labels record (each view's labels/ 'gripper').
   const std::vector<std::string> scenes = ResolveScenePaths(opt.input);
   if (dataset.empty() && !scenes.empty()) {
-    const SceneRecord first = ReadScene(scenes.front());
+    const SceneRecord first = ReadScene(scenes.front());  // also validates it, images too
     if (!first.views.empty() && first.views.front().labels_attrs.count("gripper")) {
       *source = scenes.front() + " (the gripper its labels record)";
       return ConfigMap::LoadString(first.views.front().labels_attrs.at("gripper"), *source);
@@ -381,7 +373,9 @@ int Run(const Options& opt) {
                        "; or pass --partial to label the scene files present now");
     }
   }
-  const std::string dataset = DatasetOf(opt.input);
+  std::error_code ec;  // the folder's dataset.json, if it has one (gripper, manifest record)
+  const std::string dataset =
+      !folder.empty() && fs::is_regular_file(fs::path(folder) / "dataset.json", ec) ? folder : "";
   std::string gripper_path;
   ConfigMap gripper_root = ResolveGripperConfig(opt, folder, &gripper_path);
   for (const std::string& set : SetsUnder(opt.sets, "gripper", false)) {
