@@ -430,7 +430,9 @@ int Run(const Options& opt) {
     if (!loaded) {
       loaded = std::make_unique<LoadedLibrary>();
       try {
-        loaded->library = LoadAssets(LoadManifest(job.manifest_path), jobs);
+        AssetLoadOptions geometry_only;  // labels never look at textures
+        geometry_only.textures = false;
+        loaded->library = LoadAssets(LoadManifest(job.manifest_path), jobs, nullptr, geometry_only);
       } catch (const InputError& e) {
         libraries.erase(job.manifest_path);
         throw InputError(path + ": its object manifest " + job.manifest_path + " (the scene's " +

@@ -1,5 +1,6 @@
 #include "formats/assets.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <exception>
@@ -14,13 +15,34 @@ namespace bingrasp {
 
 namespace {
 
-Asset LoadOne(const Manifest& manifest, const ObjectSpec& spec, std::vector<std::string>* warns) {
+// Halves each texture of `mesh` while it keeps enough texels for the closest view
+// (AssetLoadOptions::texture_px_per_m).
+void CapTextures(const AssetLoadOptions& options, TriangleMesh* mesh) {
+  if (!(options.texture_px_per_m > 0.0) || mesh->positions_m.empty()) return;
+  Eigen::Vector3f lo = mesh->positions_m[0], hi = lo;
+  for (const Eigen::Vector3f& p : mesh->positions_m) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double needed_texels =
+      kTexelsPerScreenPixel * options.texture_px_per_m * static_cast<double>((hi - lo).norm());
+  for (Material& m : mesh->materials) {
+    while (!m.texture.empty() && std::min(m.texture.width, m.texture.height) / 2 >= needed_texels &&
+           std::min(m.texture.width, m.texture.height) >= 2) {
+      m.texture = HalveImage8(m.texture);
+    }
+  }
+}
+
+Asset LoadOne(const Manifest& manifest, const ObjectSpec& spec, const AssetLoadOptions& load,
+              std::vector<std::string>* warns) {
   const std::string where =
       manifest.path + ":" + std::to_string(spec.line) + ": object '" + spec.name + "': ";
   Asset asset;
   asset.spec = spec;
   MeshLoadOptions options;
   options.metres_per_unit = spec.metres_per_unit;
+  options.load_textures = load.textures;
   try {
     asset.mesh = LoadMesh(spec.mesh_abspath, options, &asset.report);
   } catch (const InputError& e) {
@@ -36,7 +58,7 @@ Asset LoadOne(const Manifest& manifest, const ObjectSpec& spec, std::vector<std:
       }
     }
   }
-  if (!spec.texture_abspath.empty()) {
+  if (!spec.texture_abspath.empty() && load.textures) {
     Image8 tex;
     try {
       tex = ReadImage8(spec.texture_abspath);
@@ -51,6 +73,7 @@ Asset LoadOne(const Manifest& manifest, const ObjectSpec& spec, std::vector<std:
       warns->push_back("object '" + spec.name + "': texture override ignored, the mesh has no UVs");
     }
   }
+  CapTextures(load, &asset.mesh);
   for (const auto& w : asset.report.warnings) warns->push_back("object '" + spec.name + "': " + w);
   std::string mp_warning;
   asset.mass_properties = ComputeMassProperties(asset.mesh, &mp_warning);
@@ -78,7 +101,8 @@ Asset LoadOne(const Manifest& manifest, const ObjectSpec& spec, std::vector<std:
 
 }  // namespace
 
-AssetLibrary LoadAssets(const Manifest& manifest, int jobs, std::vector<std::string>* warnings) {
+AssetLibrary LoadAssets(const Manifest& manifest, int jobs, std::vector<std::string>* warnings,
+                        const AssetLoadOptions& options) {
   const size_t n = manifest.objects.size();
   AssetLibrary library;
   library.manifest = manifest;
@@ -86,7 +110,7 @@ AssetLibrary LoadAssets(const Manifest& manifest, int jobs, std::vector<std::str
   std::vector<std::vector<std::string>> warns(n);
   // The first failure in manifest order, whatever thread hit it first.
   ParallelFor(static_cast<int>(n), jobs, [&](int i) {
-    library.assets[i] = LoadOne(manifest, manifest.objects[i], &warns[i]);
+    library.assets[i] = LoadOne(manifest, manifest.objects[i], options, &warns[i]);
   });
   if (warnings) {
     for (auto& w : warns) warnings->insert(warnings->end(), w.begin(), w.end());

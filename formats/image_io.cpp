@@ -382,4 +382,18 @@ Image8 DecodeImage8(const std::vector<uint8_t>& bytes, const std::string& contex
   return FromMat(DecodeChecked(bytes, cv::IMREAD_COLOR, context));
 }
 
+Image8 HalveImage8(const Image8& image) {
+  if (image.empty()) return image;
+  const int type = CV_8UC(image.channels);
+  const cv::Mat in(image.height, image.width, type, const_cast<uint8_t*>(image.data.data()));
+  Image8 out;
+  out.width = (image.width + 1) / 2;
+  out.height = (image.height + 1) / 2;
+  out.channels = image.channels;
+  out.data.resize(static_cast<size_t>(out.width) * out.height * out.channels);
+  cv::Mat half(out.height, out.width, type, out.data.data());
+  cv::resize(in, half, half.size(), 0, 0, cv::INTER_AREA);
+  return out;
+}
+
 }  // namespace bingrasp

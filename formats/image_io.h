@@ -38,5 +38,8 @@ Raster<float> ReadPngDepth16(const std::string& path, double depth_scale);  // m
 Image8 ReadImage8(const std::string& path);                                 // textures: RGB
 // Decodes PNG/JPEG bytes in memory to RGB (embedded glTF textures); `context` names them.
 Image8 DecodeImage8(const std::vector<uint8_t>& bytes, const std::string& context);
+// `image` at half its width and height (rounded up), each pixel the mean of its 2x2 block
+// (OpenCV INTER_AREA): one mip level down.
+Image8 HalveImage8(const Image8& image);
 
 }  // namespace bingrasp

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "formats/assets.h"
@@ -197,6 +198,54 @@ TEST(Assets, EmbeddedSamplesAreCleanSolids) {
   EXPECT_TRUE(metallic);
   EXPECT_TRUE(transparent);
   EXPECT_TRUE(warnings.empty()) << warnings.front();
+}
+
+// Textures are kept at the resolution the closest view needs (AssetLoadOptions), and not
+// decoded at all where nothing looks at them (labels, physics).
+TEST(Assets, TexturesAreCappedByTheClosestViewOrSkipped) {
+  const char* env = std::getenv("BINGRASP_SOURCE_DIR");
+  const std::string path = std::string(env ? env : ".") + "/samples/objects.yaml";
+  ASSERT_TRUE(std::filesystem::exists(path)) << path << " missing: run scripts/make-samples";
+  const Manifest m = LoadManifest(path);
+  const AssetLibrary full = LoadAssets(m, 0);
+  AssetLoadOptions none;
+  none.textures = false;
+  const AssetLibrary bare = LoadAssets(m, 0, nullptr, none);
+  int checked = 0;
+  for (size_t i = 0; i < full.assets.size(); ++i) {
+    const TriangleMesh& mesh = full.assets[i].mesh;
+    EXPECT_TRUE(bare.assets[i].mesh.materials[0].texture.empty());
+    EXPECT_EQ(bare.assets[i].mesh.positions_m.size(), mesh.positions_m.size());
+    const Image8& tex = mesh.materials[0].texture;
+    if (tex.empty() || tex.width % 4 != 0 || tex.height % 4 != 0) continue;
+    // Bounding-box diagonal, and the pixels per metre at which the object needs exactly a
+    // quarter of its texture's smaller side: two halvings, not three.
+    Eigen::Vector3f lo = mesh.positions_m[0], hi = lo;
+    for (const auto& p : mesh.positions_m) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    const double diagonal_m = (hi - lo).norm();
+    const int side = std::min(tex.width, tex.height);
+    AssetLoadOptions capped;
+    capped.texture_px_per_m = (side / 4) / (kTexelsPerScreenPixel * diagonal_m) * (1 - 1e-9);
+    Manifest one = m;
+    one.objects = {m.objects[i]};
+    const Image8 small = LoadAssets(one, 1, nullptr, capped).assets[0].mesh.materials[0].texture;
+    EXPECT_EQ(small.width, tex.width / 4);
+    EXPECT_EQ(small.height, tex.height / 4);
+    EXPECT_EQ(small.channels, 3);
+    // Each texel is the mean of its 4x4 block (two 2x2 means, each rounded).
+    for (int c = 0; c < 3; ++c) {
+      double mean = 0;
+      for (int v = 0; v < 4; ++v)
+        for (int u = 0; u < 4; ++u) mean += tex.at(u, v, c) / 16.0;
+      EXPECT_NEAR(small.at(0, 0, c), mean, 1.0);
+    }
+    // Far away, or no limit: the full texture.
+    capped.texture_px_per_m = side / diagonal_m;
+    EXPECT_EQ(LoadAssets(one, 1, nullptr, capped).assets[0].mesh.materials[0].texture.width,
+              tex.width);
+    ++checked;
+  }
+  EXPECT_GE(checked, 1) << "no sample has a texture whose sides divide by 4";
 }
 
 }  // namespace

@@ -26,6 +26,11 @@ SceneRecord MakeScene(int views) {
   RandomStream r(1, 0, "bench");
   SceneRecord s;
   const int w = 640, h = 480;
+  for (int id = 1; id < 20; ++id) {  // instance ids 1..19 below (the reader checks them)
+    SceneObject o;
+    o.name = "object" + std::to_string(id);
+    s.objects.push_back(o);
+  }
   for (int i = 0; i < views; ++i) {
     ViewRecord v;
     v.intrinsics.width = w;

@@ -2,7 +2,8 @@
 //   (a) bare Embree depth-only pass, 16-wide packets over 4x4 tiles (the floor here),
 //   (b) our depth + instance pass (RenderDepthInstance),
 //   (c) our full view (RGB with shadows, depth, masks, normals, sensor noise: RenderView),
-//   (d) Open3D's RaycastingScene casting the same rays (/usr/bin/python3, a subprocess).
+//   (d) Open3D's RaycastingScene casting the same rays (/usr/bin/python3, a subprocess), its
+//       hit distances checked against ours: the time is printed only if >= 99.9 % agree.
 // Usage: bingrasp-bench-render [--threads N] [--repeats R] [--preview DIR]
 #include <embree3/rtcore.h>
 #include <unistd.h>
@@ -17,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <string>
 #include <thread>
 #include <vector>
@@ -24,6 +26,7 @@
 #include "formats/assets.h"
 #include "formats/image_io.h"
 #include "formats/primitives.h"
+#include "gen/bare_embree.h"
 #include "gen/render.h"
 #include "gen/render_parallel.h"
 
@@ -83,115 +86,6 @@ void BuildScene(BenchScene* s) {
   s->geometry = BuildSceneGeometry(s->device, s->library, s->meshes, s->record, s->asset_of_object);
 }
 
-// ---- (a) bare Embree -------------------------------------------------------------------
-struct BareEmbree {
-  RTCDevice device = nullptr;
-  RTCScene scene = nullptr;
-  std::vector<RTCScene> meshes;
-
-  static RTCGeometry Triangles(RTCDevice device, const TriangleMesh& m, const Eigen::Matrix4d* xf) {
-    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
-        g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, m.positions_m.size()));
-    for (size_t i = 0; i < m.positions_m.size(); ++i) {
-      Eigen::Vector3f p = m.positions_m[i];
-      if (xf) p = (*xf * p.cast<double>().homogeneous()).head<3>().cast<float>();
-      v[3 * i] = p.x(), v[3 * i + 1] = p.y(), v[3 * i + 2] = p.z();
-    }
-    auto* t = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-        g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, m.triangles.size()));
-    for (size_t i = 0; i < m.triangles.size(); ++i)
-      for (int k = 0; k < 3; ++k) t[3 * i + k] = static_cast<unsigned>(m.triangles[i][k]);
-    rtcCommitGeometry(g);
-    return g;
-  }
-
-  explicit BareEmbree(const BenchScene& s) {
-    device = rtcNewDevice(nullptr);
-    for (const Asset& a : s.library.assets) {
-      RTCScene ms = rtcNewScene(device);
-      rtcSetSceneBuildQuality(ms, RTC_BUILD_QUALITY_HIGH);
-      RTCGeometry g = Triangles(device, a.mesh, nullptr);
-      rtcAttachGeometry(ms, g);
-      rtcReleaseGeometry(g);
-      rtcCommitScene(ms);
-      meshes.push_back(ms);
-    }
-    scene = rtcNewScene(device);
-    for (const ObjectGeometry& o : s.geometry->objects) {
-      RTCGeometry inst = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
-      rtcSetGeometryInstancedScene(inst, meshes[s.asset_of_object[o.instance_id - 1]]);
-      float xfm[12];
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 4; ++c) xfm[4 * r + c] = static_cast<float>(o.world_from_mesh(r, c));
-      rtcSetGeometryTransform(inst, 0, RTC_FORMAT_FLOAT3X4_ROW_MAJOR, xfm);
-      rtcCommitGeometry(inst);
-      rtcAttachGeometry(scene, inst);
-      rtcReleaseGeometry(inst);
-    }
-    for (const TriangleMesh& m : {BinMesh(s.record.bin), TableMesh(s.record.bin)}) {
-      RTCGeometry g = Triangles(device, m, nullptr);
-      rtcAttachGeometry(scene, g);
-      rtcReleaseGeometry(g);
-    }
-    rtcCommitScene(scene);
-    if (rtcGetDeviceError(device) != RTC_ERROR_NONE) {
-      std::cerr << "bench: Embree error while building the bare scene\n";
-      std::exit(1);
-    }
-  }
-  ~BareEmbree() {
-    rtcReleaseScene(scene);
-    for (RTCScene m : meshes) rtcReleaseScene(m);
-    rtcReleaseDevice(device);
-  }
-
-  // Depth only, 32x32 blocks of 4x4 packets over `threads` threads.
-  void Depth(const ViewPose& pose, int threads, std::vector<float>* depth) const {
-    const CameraIntrinsics& K = pose.intrinsics;
-    const int W = K.width, H = K.height;
-    depth->assign(static_cast<size_t>(W) * H, 0.0f);
-    const Eigen::Matrix3f R = pose.world_from_cam.topLeftCorner<3, 3>().cast<float>();
-    const Eigen::Vector3f eye = pose.world_from_cam.topRightCorner<3, 1>().cast<float>();
-    const float fx = K.fx(), fy = K.fy(), cx = K.cx(), cy = K.cy();
-    const int bw = (W + 31) / 32, bh = (H + 31) / 32;
-    ParallelFor(bw * bh, threads, [&](int b) {
-      RTCIntersectContext ctx;
-      rtcInitIntersectContext(&ctx);
-      ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-      alignas(64) RTCRayHit16 rh;
-      alignas(64) int valid[16];
-      float dz[16];
-      const int u0 = (b % bw) * 32, v0 = (b / bw) * 32;
-      for (int tv = v0; tv < std::min(H, v0 + 32); tv += 4) {
-        for (int tu = u0; tu < std::min(W, u0 + 32); tu += 4) {
-          for (int k = 0; k < 16; ++k) {
-            const int u = tu + (k & 3), v = tv + (k >> 2);
-            valid[k] = (u < W && v < H) ? -1 : 0;
-            const Eigen::Vector3f d((u - cx) / fx, (v - cy) / fy, 1.0f);
-            const float inv = 1.0f / d.norm();
-            const Eigen::Vector3f dw = R * (d * inv);
-            dz[k] = inv;
-            rh.ray.org_x[k] = eye.x(), rh.ray.org_y[k] = eye.y(), rh.ray.org_z[k] = eye.z();
-            rh.ray.dir_x[k] = dw.x(), rh.ray.dir_y[k] = dw.y(), rh.ray.dir_z[k] = dw.z();
-            rh.ray.tnear[k] = 0, rh.ray.tfar[k] = std::numeric_limits<float>::infinity();
-            rh.ray.time[k] = 0, rh.ray.mask[k] = 0xFFFFFFFF, rh.ray.flags[k] = 0;
-            rh.ray.id[k] = k;
-            rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-            rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
-          }
-          rtcIntersect16(valid, scene, &ctx, &rh);
-          for (int k = 0; k < 16; ++k) {
-            const int u = tu + (k & 3), v = tv + (k >> 2);
-            if (!valid[k] || rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
-            (*depth)[static_cast<size_t>(v) * W + u] = rh.ray.tfar[k] * dz[k];
-          }
-        }
-      }
-    });
-  }
-};
-
 template <typename Fn>
 double MsPerCall(int repeats, Fn&& fn) {
   fn();  // warm-up (thread start, caches)
@@ -224,8 +118,18 @@ std::string FindOpen3dScript(const char* argv0) {
   return "";
 }
 
-// (d): writes the scene's world triangles and the view's rays, times Open3D on them.
-double Open3dMs(const BenchScene& s, const ViewPose& pose, int repeats, const std::string& script) {
+// What Open3D's pass came to: its time and how many of its hits agree with ours.
+struct PeerResult {
+  double ms = -1.0;  // median per frame; < 0: the peer did not run
+  size_t rays = 0;   // rays cast
+  size_t hits = 0;   // rays the peer says hit something
+  size_t agree = 0;  // pixels whose hit distance is within 1 mm of ours (or both miss)
+};
+
+// (d): writes the scene's world triangles and the view's rays, times Open3D on them and
+// compares its hit distances with ours (`range_m`, per pixel, 0 = miss).
+PeerResult Open3dPass(const BenchScene& s, const ViewPose& pose, int repeats,
+                      const std::string& script, const std::vector<float>& range_m) {
   std::vector<float> vertices;
   std::vector<uint32_t> triangles;
   auto append = [&](const TriangleMesh& m, const Eigen::Matrix4d& xf) {
@@ -266,7 +170,9 @@ double Open3dMs(const BenchScene& s, const ViewPose& pose, int repeats, const st
   }
   const std::string cmd = "/usr/bin/python3 '" + script + "' '" + path.string() + "' " +
                           std::to_string(repeats) + " 2>&1";
-  double ms = -1;
+  PeerResult result;
+  result.rays = rays.size() / 6;
+  double& ms = result.ms;
   if (FILE* pipe = popen(cmd.c_str(), "r")) {
     char line[512];
     while (fgets(line, sizeof(line), pipe)) {
@@ -280,8 +186,20 @@ double Open3dMs(const BenchScene& s, const ViewPose& pose, int repeats, const st
     }
     pclose(pipe);
   }
-  std::filesystem::remove(path);
-  return ms;
+  std::ifstream t_file(path.string() + ".t", std::ios::binary);
+  std::vector<float> t_hit(result.rays, std::numeric_limits<float>::infinity());
+  t_file.read(reinterpret_cast<char*>(t_hit.data()), t_hit.size() * 4);
+  if (!t_file) ms = -1;  // no distances: the pass cannot be checked, so it does not count
+  for (size_t i = 0; i < t_hit.size() && i < range_m.size(); ++i) {
+    const bool hit = std::isfinite(t_hit[i]);
+    result.hits += hit ? 1 : 0;
+    const bool ours = range_m[i] > 0.0f;
+    result.agree += (hit == ours && (!hit || std::abs(t_hit[i] - range_m[i]) <= 1e-3f)) ? 1 : 0;
+  }
+  std::error_code ec;
+  std::filesystem::remove(path, ec);
+  std::filesystem::remove(path.string() + ".t", ec);
+  return result;
 }
 
 int Main(int argc, char** argv) {
@@ -316,7 +234,7 @@ int Main(int argc, char** argv) {
       s.geometry->objects.size(), triangles, camera.width_px, camera.height_px, threads,
       look.lights.size(), sensor.profile.c_str(), repeats, poses.size());
 
-  BareEmbree bare(s);
+  BareEmbree bare(*s.geometry);
   std::vector<float> depth_bare;
   Raster<float> depth;
   Raster<uint16_t> instance;
@@ -364,14 +282,41 @@ int Main(int argc, char** argv) {
         "(d) Open3D: skipped (scripts/bench-open3d.py not found; run from the repo root)\n");
     return 0;
   }
-  const double d = Open3dMs(s, poses[0], repeats, script);
-  if (d < 0) {
+  // Our hit distance along each ray of view 0 (the peer reports distance, not z).
+  bare.Depth(poses[0], threads, &depth_bare);
+  std::vector<float> range(depth_bare.size(), 0.0f);
+  const CameraIntrinsics& K0 = poses[0].intrinsics;
+  for (int v = 0; v < K0.height; ++v) {
+    for (int u = 0; u < K0.width; ++u) {
+      const size_t i = static_cast<size_t>(v) * K0.width + u;
+      range[i] = depth_bare[i] *
+                 static_cast<float>(
+                     Eigen::Vector3d((u - K0.cx()) / K0.fx(), (v - K0.cy()) / K0.fy(), 1).norm());
+    }
+  }
+  const PeerResult d = Open3dPass(s, poses[0], repeats, script, range);
+  if (d.ms < 0) {
     std::printf("(d) Open3D: failed (needs /usr/bin/python3 with open3d: python3-open3d)\n");
     return 0;
   }
+  const double agree = 100.0 * d.agree / std::max<size_t>(1, d.rays);
+  if (agree < 99.9) {
+    // A peer that does not compute the same thing has no time worth printing.
+    std::printf(
+        "(d) Open3D RaycastingScene: DROPPED: it hit %zu of %zu rays (ours %zu) and agrees with "
+        "our "
+        "hit distance within 1 mm on %.2f %% of pixels (needs >= 99.9 %%); Debian's "
+        "python3-open3d 0.16 misses every ray on this machine\n",
+        d.hits, d.rays,
+        static_cast<size_t>(
+            std::count_if(range.begin(), range.end(), [](float r) { return r > 0; })),
+        agree);
+    return 0;
+  }
   std::printf(
-      "(d) Open3D RaycastingScene, same rays  : %7.2f ms/view   (d)/(b) = %.2f  (target >= 4)\n", d,
-      d / b);
+      "(d) Open3D RaycastingScene, same rays  : %7.2f ms/view   (d)/(b) = %.2f  (target >= 4); "
+      "agrees within 1 mm on %.2f %% of pixels\n",
+      d.ms, d.ms / b, agree);
   return 0;
 }
 

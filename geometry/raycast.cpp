@@ -110,8 +110,9 @@ RaycastDevice::~RaycastDevice() {
 // ---------------------------------------------------------------------------------------
 struct RaycastMesh::Impl {
   RTCDevice device = nullptr;
-  RTCScene scene = nullptr;  // one triangle geometry, committed
-  TriangleMesh mesh;
+  RTCScene scene = nullptr;  // one triangle geometry, committed (Embree holds its own copy
+                             // of the vertices and indices; the mesh and its textures stay
+                             // with the caller, held once)
 };
 
 namespace {
@@ -162,12 +163,11 @@ RTCGeometry MakeTriangleGeometry(RTCDevice device, const TriangleMesh& mesh,
 
 RaycastMesh::RaycastMesh(const RaycastDevice& device, const TriangleMesh& mesh) : impl_(new Impl) {
   impl_->device = device.impl()->device;
-  impl_->mesh = mesh;
   impl_->scene = rtcNewScene(impl_->device);
   Check(impl_->device, "rtcNewScene(mesh)");
   // Built once and shared by every scene of a run: worth a high-quality BVH.
   rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
-  RTCGeometry geom = MakeTriangleGeometry(impl_->device, impl_->mesh, nullptr);
+  RTCGeometry geom = MakeTriangleGeometry(impl_->device, mesh, nullptr);
   rtcAttachGeometry(impl_->scene, geom);
   rtcReleaseGeometry(geom);
   Check(impl_->device, "rtcAttachGeometry(mesh)");
@@ -178,8 +178,6 @@ RaycastMesh::RaycastMesh(const RaycastDevice& device, const TriangleMesh& mesh) 
 RaycastMesh::~RaycastMesh() {
   if (impl_ && impl_->scene) rtcReleaseScene(impl_->scene);
 }
-
-const TriangleMesh& RaycastMesh::mesh() const { return impl_->mesh; }
 
 // ---------------------------------------------------------------------------------------
 struct RaycastScene::Impl {

@@ -48,14 +48,14 @@ class RaycastDevice {
   std::unique_ptr<Impl> impl_;
 };
 
-// An asset's triangles in its own frame (metres), committed once and shared read-only.
+// An asset's triangles in its own frame (metres), committed once and shared read-only. Only
+// Embree's copy of the vertices and indices is kept: the mesh (and its textures) is not.
 class RaycastMesh {
  public:
   RaycastMesh(const RaycastDevice& device, const TriangleMesh& mesh);
   ~RaycastMesh();
   RaycastMesh(const RaycastMesh&) = delete;
   RaycastMesh& operator=(const RaycastMesh&) = delete;
-  const TriangleMesh& mesh() const;
   struct Impl;
   Impl* impl() const { return impl_.get(); }
 

@@ -1,6 +1,8 @@
 // bingrasp-gen's pipeline (see pipeline.h).
 #include "pipeline/pipeline.h"
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -191,27 +193,13 @@ SceneRecord ProcessScene(const GenContext& context, int64_t scene_index, StageTi
   return scene;
 }
 
-int RunGen(const GenCommand& command) {
-  StageTimes times;
-  double run_start_s = NowS();
-  if (command.out_dir.empty()) throw InputError("--out DIR is required");
+void LoadGenContext(const GenCommand& command, GenContext* out, SceneRange* range,
+                    StageTimes* times) {
+  GenContext& context = *out;
   const std::string config_path =
       command.config_path.empty() ? DefaultSamplePath("gen.yaml") : command.config_path;
   const std::string objects_path =
       command.objects_path.empty() ? DefaultSamplePath("objects.yaml") : command.objects_path;
-
-  // The output folder must be a folder; whether it may already hold scenes is decided under
-  // its lock (RunScenes).
-  fs::path out(command.out_dir);
-  std::error_code ec;
-  if (fs::exists(out, ec)) {
-    if (!fs::is_directory(out, ec)) {
-      throw InputError("--out " + command.out_dir + " exists and is not a folder");
-    }
-  }
-
-  // Everything that can be wrong with the input fails here, before any simulation.
-  GenContext context;
   double t0 = NowS();
   ConfigMap config_root = ConfigMap::LoadFile(config_path);
   if (config_root.Empty()) {
@@ -226,21 +214,29 @@ int RunGen(const GenCommand& command) {
   if (command.jobs) context.config.dataset.jobs = *command.jobs;
   context.config.Check();
   context.config_yaml = context.config.ResolvedYaml();
+  *range = SceneRangeOf(command, context.config.dataset);  // a bad range fails before the meshes
   const int jobs = ResolveJobs(context.config.dataset.jobs);
   Manifest manifest = LoadManifest(objects_path);
   context.manifest_path = objects_path;
   context.manifest_sha256 = Sha256OfFile(objects_path);
-  const SceneRange range = SceneRangeOf(command, context.config.dataset);
   std::vector<std::string> warnings;
-  context.assets = LoadAssets(manifest, jobs, &warnings);
+  // Textures are kept at the resolution the closest possible view can show: a camera at its
+  // nearest distance to the bin floor, looking at a surface as high as the walls.
+  const CameraOptions& camera = context.config.camera;
+  const double nearest_m =
+      std::max(0.05, camera.distance_min_m - context.config.bin.wall_height_max_m);
+  AssetLoadOptions load;
+  load.texture_px_per_m =
+      std::max(camera.fx_px, camera.fy_px) * (1.0 + camera.focal_jitter) / nearest_m;
+  context.assets = LoadAssets(manifest, jobs, &warnings, load);
   if (context.assets.assets.empty()) {
     throw InputError("object manifest " + objects_path + " lists no objects");
   }
-  times.load_s = NowS() - t0;
+  times->load_s = NowS() - t0;
   t0 = NowS();
   context.collision =
       CollisionLibrary::Build(context.assets, context.config.physics, jobs, &warnings);
-  times.collision_s = NowS() - t0;
+  times->collision_s = NowS() - t0;
   for (const auto& w : warnings) std::fprintf(stderr, "bingrasp-gen: warning: %s\n", w.c_str());
   if (command.labels && context.config.camera.views > 0) {
     context.gripper_path =
@@ -268,8 +264,36 @@ int RunGen(const GenCommand& command) {
   t0 = NowS();
   context.device = std::make_unique<RaycastDevice>();
   context.raycast_meshes = BuildRaycastAssets(*context.device, context.assets);
-  times.geometry_s = NowS() - t0;
+  times->geometry_s = NowS() - t0;
+}
 
+void KeepFreedRasterMemory() {
+  // Every view allocates and frees tens of MB of rasters (1.2 MB per float map). By default
+  // glibc serves each from fresh mmap'd pages and returns them on free, so every view pays
+  // for page faults again (about 10 % of gen's time on this VM in perf). Served from the heap
+  // and not trimmed, the pages are reused: RSS stays at the run's peak instead.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest allowed on 64-bit
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+}
+
+int RunGen(const GenCommand& command) {
+  KeepFreedRasterMemory();
+  StageTimes times;
+  double run_start_s = NowS();
+  if (command.out_dir.empty()) throw InputError("--out DIR is required");
+  // The output folder must be a folder; whether it may already hold scenes is decided under
+  // its lock (RunScenes).
+  fs::path out(command.out_dir);
+  std::error_code ec;
+  if (fs::exists(out, ec)) {
+    if (!fs::is_directory(out, ec)) {
+      throw InputError("--out " + command.out_dir + " exists and is not a folder");
+    }
+  }
+  // Everything that can be wrong with the input fails here, before any simulation.
+  GenContext context;
+  SceneRange range;
+  LoadGenContext(command, &context, &range, &times);
   if (command.dry_run) return DryRun(command, context, range, run_start_s);
   return RunScenes(command, context, range, &times, run_start_s);
 }

@@ -139,6 +139,16 @@ void PrintProfile(const GenContext& context, const StageTimes& times, int thread
                   int64_t views, double simulated_s, double wall_s);
 
 // Runs bingrasp-gen. Returns an exit code; throws InputError/WorkError (RunTool maps them).
+// Reads and checks everything a run needs (config with --set overrides, manifest and meshes,
+// collision models, gripper, raycast meshes) into `context`, the scenes to make into `range`,
+// and the load, collision and geometry times into `times`. Throws InputError on bad input,
+// before any scene is made.
+void LoadGenContext(const GenCommand& command, GenContext* context, SceneRange* range,
+                    StageTimes* times);
+
+// Tunes the C allocator for a run's large, short-lived rasters (RunGen does it first).
+void KeepFreedRasterMemory();
+
 int RunGen(const GenCommand& command);
 
 }  // namespace bingrasp

@@ -2,7 +2,8 @@
 """Open3D peers of the benchmarks.
 
 bingrasp-bench-render: casts the benchmark's rays with Open3D's RaycastingScene and prints
-the median milliseconds per frame.
+the median milliseconds per frame and the number of rays that hit; writes the hit distances
+(float32 per ray, inf = miss) to SCENE.bin.t so the benchmark can check them against ours.
 Usage: /usr/bin/python3 scripts/bench-open3d.py SCENE.bin REPEATS
 SCENE.bin (written by bingrasp-bench-render, little-endian): int64 nv, nt, nr; then
 float32 vertices (nv x 3, world, metres), uint32 triangles (nt x 3), float32 rays
@@ -100,7 +101,9 @@ def main():
         hits = scene.cast_rays(rays_t)
         hits["t_hit"].numpy()  # make sure the result exists
         times.append((time.perf_counter() - t0) * 1000.0)
-    hit_count = int(np.isfinite(hits["t_hit"].numpy()).sum())
+    t_hit = hits["t_hit"].numpy().astype("<f4")
+    t_hit.tofile(path + ".t")
+    hit_count = int(np.isfinite(t_hit).sum())
     print(f"open3d_ms={float(np.median(times)):.3f} hits={hit_count}")
 
 
