@@ -360,6 +360,68 @@ class PendingFiles {
   std::vector<std::pair<std::string, std::string>> files_;
 };
 
+// Step 1 of Run: opens and validates every scene file and finds its meshes (loaded once per
+// manifest into `libraries`, geometry only) and its annotate options, before any file changes.
+std::vector<SceneJob> PlanScenes(const Options& opt, const std::vector<std::string>& scenes,
+                                 bool in_place, const std::vector<std::string>& annotate_sets,
+                                 int jobs, const RaycastDevice& device,
+                                 std::map<std::string, std::unique_ptr<LoadedLibrary>>* libs) {
+  std::map<std::string, std::unique_ptr<LoadedLibrary>>& libraries = *libs;
+  std::vector<SceneJob> work;
+  for (const std::string& path : scenes) {
+    SceneReadOptions meta;
+    meta.images = false;
+    const SceneRecord scene = ReadScene(path, meta);
+    if (scene.objects.empty() && scene.generator_version.rfind("bingrasp-reproject", 0) == 0) {
+      RefuseCaptureScene(scene, path);
+    }
+    SceneJob job;
+    job.path = path;
+    job.index = scene.scene_index;
+    job.manifest_path = ResolveManifestPath(scene, path, opt.objects_path);
+    auto& loaded = libraries[job.manifest_path];
+    if (!loaded) {
+      loaded = std::make_unique<LoadedLibrary>();
+      try {
+        AssetLoadOptions geometry_only;  // labels never look at textures
+        geometry_only.textures = false;
+        loaded->library = LoadAssets(LoadManifest(job.manifest_path), jobs, nullptr, geometry_only);
+      } catch (const InputError& e) {
+        libraries.erase(job.manifest_path);
+        throw InputError(path + ": its object manifest " + job.manifest_path + " (the scene's " +
+                         "'manifest' attribute) cannot be used: " + e.what());
+      }
+      loaded->meshes = std::make_unique<RaycastAssets>(BuildRaycastAssets(device, loaded->library));
+    }
+    job.asset_of_object = MatchObjects(scene, loaded->library, path);
+    job.options = OptionsOfScene(scene, path, annotate_sets);
+    job.target = in_place ? path : (fs::path(opt.out_dir) / SidecarFileName(job.index)).string();
+    work.push_back(std::move(job));
+  }
+  return work;
+}
+
+// dataset.json records the gripper of its scenes' labels: the new one when `all` its scenes
+// were re-labelled, none when one file of it now has other labels than the rest.
+void RecordGripper(const std::string& dataset, const GripperModel& gripper, bool all,
+                   DatasetLock* lock) {
+  if (lock) lock->Lock(DatasetLock::kManifest, true);
+  ScopedSlot hold_manifest(lock, DatasetLock::kManifest);
+  DatasetManifest manifest = ReadDatasetManifest(dataset);
+  ConfigWriter writer;
+  gripper.Write(&writer);
+  if (all || manifest.gripper_yaml == writer.Text()) {
+    manifest.gripper_yaml = writer.Text();
+  } else {
+    manifest.gripper_yaml.clear();
+    std::fprintf(stderr,
+                 "bingrasp-annotate: %s now holds labels of two grippers; its dataset.json "
+                 "records none (re-label the whole dataset to record one)\n",
+                 dataset.c_str());
+  }
+  WriteDatasetManifest(dataset, manifest);
+}
+
 int Run(const Options& opt) {
   CheckSetPrefixes(opt.sets, {"annotate", "gripper"},
                    "bingrasp-annotate takes annotate.KEY=VALUE and gripper.KEY=VALUE");
@@ -414,37 +476,8 @@ int Run(const Options& opt) {
   // 1. Every scene file opens, validates and finds its meshes before any file is changed.
   RaycastDevice device;
   std::map<std::string, std::unique_ptr<LoadedLibrary>> libraries;
-  std::vector<SceneJob> work;
-  for (const std::string& path : scenes) {
-    SceneReadOptions meta;
-    meta.images = false;
-    const SceneRecord scene = ReadScene(path, meta);
-    if (scene.objects.empty() && scene.generator_version.rfind("bingrasp-reproject", 0) == 0) {
-      RefuseCaptureScene(scene, path);
-    }
-    SceneJob job;
-    job.path = path;
-    job.index = scene.scene_index;
-    job.manifest_path = ResolveManifestPath(scene, path, opt.objects_path);
-    auto& loaded = libraries[job.manifest_path];
-    if (!loaded) {
-      loaded = std::make_unique<LoadedLibrary>();
-      try {
-        AssetLoadOptions geometry_only;  // labels never look at textures
-        geometry_only.textures = false;
-        loaded->library = LoadAssets(LoadManifest(job.manifest_path), jobs, nullptr, geometry_only);
-      } catch (const InputError& e) {
-        libraries.erase(job.manifest_path);
-        throw InputError(path + ": its object manifest " + job.manifest_path + " (the scene's " +
-                         "'manifest' attribute) cannot be used: " + e.what());
-      }
-      loaded->meshes = std::make_unique<RaycastAssets>(BuildRaycastAssets(device, loaded->library));
-    }
-    job.asset_of_object = MatchObjects(scene, loaded->library, path);
-    job.options = OptionsOfScene(scene, path, annotate_sets);
-    job.target = in_place ? path : (fs::path(opt.out_dir) / SidecarFileName(job.index)).string();
-    work.push_back(std::move(job));
-  }
+  const std::vector<SceneJob> work =
+      PlanScenes(opt, scenes, in_place, annotate_sets, jobs, device, &libraries);
 
   // 2. Label each scene into a temporary file; 3. rename them all into place. A failure
   // before the renames leaves every file as it was.
@@ -482,25 +515,9 @@ int Run(const Options& opt) {
   }
   pending.Commit();
   progress.Finish();
-  // dataset.json records the gripper of its scenes' labels: the new one when every scene was
-  // re-labelled, none when one file of it now has other labels than the rest.
   if (in_place && !dataset.empty()) {
-    if (lock) lock->Lock(DatasetLock::kManifest, true);
-    ScopedSlot hold_manifest(lock.get(), DatasetLock::kManifest);
-    DatasetManifest manifest = ReadDatasetManifest(dataset);
-    ConfigWriter writer;
-    gripper.Write(&writer);
     const bool all = whole_dataset || ResolveScenePaths(dataset).size() == scenes.size();
-    if (all || manifest.gripper_yaml == writer.Text()) {
-      manifest.gripper_yaml = writer.Text();
-    } else {
-      manifest.gripper_yaml.clear();
-      std::fprintf(stderr,
-                   "bingrasp-annotate: %s now holds labels of two grippers; its dataset.json "
-                   "records none (re-label the whole dataset to record one)\n",
-                   dataset.c_str());
-    }
-    WriteDatasetManifest(dataset, manifest);
+    RecordGripper(dataset, gripper, all, lock.get());
   }
   std::printf("bingrasp-annotate: %zu scenes, %lld views with gripper '%s' (%s)%s\n", work.size(),
               views, gripper.name.c_str(), gripper_path.c_str(),

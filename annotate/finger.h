@@ -43,8 +43,9 @@
 
 #include <cstdint>
 
-#include "annotate/annotate.h"
+#include "annotate/annotate_options.h"
 #include "annotate/gripper.h"
+#include "annotate/surface_map.h"
 #include "formats/scene.h"
 #include "geometry/scene_geometry.h"
 

@@ -10,42 +10,26 @@
 namespace bingrasp {
 namespace {
 
-// The classes of every grasp map (DESIGN.md "Label classes"). A function: registrations in
-// other files may run before this file's statics are made.
-std::vector<LabelClass> GraspClasses() {
-  return {{kLabelBackground, "background"},
-          {kLabelSuccess, "success"},
-          {kLabelFailure, "failure"},
-          {kLabelIgnore, "ignore"}};
-}
-
 NamedRegistry<LabelerInfo>& Registry() {
   // One entry per built-in labeler, in the order they run by default.
   static NamedRegistry<LabelerInfo> registry(
-      "labeler", {
-                     {"suction",
-                      "suction seal, wrench and collision (annotate/suction.h)",
-                      {{"suction", GraspClasses()},
-                       {"suction_mode",
-                        {{kSuctionModeNone, "none"},
-                         {kSuctionModePlain, "plain"},
-                         {kSuctionModeAvoidance, "avoidance"}}}},
-                      MakeSuctionLabeler},
-                     {"finger",
-                      "two-finger grasps in 12 angle bins, and push (annotate/finger.h)",
-                      {{"finger", GraspClasses()},
-                       {"finger_angles", {}},
-                       {"finger_push", {{0, "none"}, {1, "push"}}}},
-                      MakeFingerLabeler},
-                     {"region",
-                      "bin region of every pixel (annotate/region.h)",
-                      {{"region",
-                        {{kRegionInterior, "interior"},
-                         {kRegionEdge, "edge"},
-                         {kRegionCorner, "corner"},
-                         {kLabelIgnore, "outside"}}}},
-                      MakeRegionLabeler},
-                 });
+      "labeler",
+      {
+          {"suction",
+           "suction seal, wrench and collision (annotate/suction.h)",
+           {{"suction", GraspLabelClasses()}, {"suction_mode", SuctionModeLabelClasses()}},
+           MakeSuctionLabeler},
+          {"finger",
+           "two-finger grasps in 12 angle bins, and push (annotate/finger.h)",
+           {{"finger", GraspLabelClasses()},
+            {"finger_angles", {}},
+            {"finger_push", FingerPushLabelClasses()}},
+           MakeFingerLabeler},
+          {"region",
+           "bin region of every pixel (annotate/region.h)",
+           {{"region", RegionLabelClasses()}},
+           MakeRegionLabeler},
+      });
   return registry;
 }
 
@@ -66,6 +50,10 @@ void RegisterLabeler(const LabelerInfo& info) {
     }
   }
   Registry().Add(info);
+  // formats' previews, diffs and dataset summaries name its classes too.
+  for (const auto& m : info.maps) {
+    if (!m.classes.empty()) RegisterMapClasses(m.name, m.classes);
+  }
 }
 
 std::unique_ptr<Labeler> MakeLabeler(const std::string& name) {

@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "formats/labels.h"
 #include "formats/scene.h"
 
 namespace bingrasp {
@@ -31,11 +32,6 @@ struct SceneGeometry;
 class SweepIndex;
 struct AnnotateOptions;
 struct SurfaceMap;
-
-struct LabelClass {
-  int value = 0;
-  std::string name;
-};
 
 // One map a labeler writes: labels/<name>, with its classes (empty: not a class map, e.g.
 // the finger_angles bitmask).

@@ -9,6 +9,7 @@
 #include "annotate/test_scenes.h"
 #include "formats/config.h"
 #include "formats/error.h"
+#include "formats/label_diff.h"
 #include "formats/primitives.h"
 
 namespace bingrasp {
@@ -55,6 +56,9 @@ TEST(LabelerRegistryTest, ToyLabelerRunsByNameAndNamesItsClasses) {
   const std::vector<LabelClass> classes = LabelMapClasses("toy_hit");
   ASSERT_EQ(classes.size(), 2u);
   EXPECT_EQ(classes[1].name, "object");
+  // formats' reports (label diffs, previews, dataset summaries) name its classes too.
+  EXPECT_EQ(LabelClassName("labels/toy_hit", 1), "object");
+  EXPECT_EQ(ClassNameOf(MapClasses("toy_hit"), 0), "no_object");
   LabelTally tally;
   tally.Add(view);
   const std::string summary = tally.Summary();

@@ -7,6 +7,7 @@
 #include "annotate/gripper_geometry.h"
 #include "annotate/labeler.h"
 #include "annotate/stride_fill.h"
+#include "formats/parallel.h"
 
 namespace bingrasp {
 namespace {

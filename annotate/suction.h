@@ -42,8 +42,9 @@
 #include <memory>
 #include <vector>
 
-#include "annotate/annotate.h"
+#include "annotate/annotate_options.h"
 #include "annotate/gripper.h"
+#include "annotate/surface_map.h"
 #include "annotate/sweep.h"
 #include "formats/scene.h"
 #include "geometry/scene_geometry.h"

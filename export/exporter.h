@@ -5,7 +5,7 @@
 //      reads scenes through the ExportSource and writes files under out_dir, and a factory
 //        std::unique_ptr<Exporter> MakeNameExporter(const ExportOptions& options);
 //      declared at the end of this header.
-//   2. Add one line to kBuiltinExporters in export/registry.cpp:
+//   2. Add one line to the built-in table of Registry() in export/registry.cpp:
 //        {"name", "one line saying what it writes", MakeNameExporter},
 //   Code outside the library (a plug-in, a test) registers with one static line instead:
 //        static ExporterRegistration reg{{"name", "what it writes", MakeNameExporter}};

@@ -1,9 +1,10 @@
 // The exporter registry and RunExport (see exporter.h for how to add an exporter).
+#include "formats/registry.h"
+
 #include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
-#include <mutex>
 
 #include "export/exporter.h"
 #include "formats/error.h"
@@ -13,53 +14,39 @@ namespace fs = std::filesystem;
 namespace bingrasp {
 namespace {
 
-// One line per built-in exporter.
-const ExporterInfo kBuiltinExporters[] = {
-    {"bop", "BOP: scene_gt/scene_camera/scene_gt_info JSON, rgb, 16-bit depth, masks, models",
-     MakeBopExporter},
-    {"card", "dataset card README.md (provenance, counts, class balance, splits, preview)",
-     MakeCardExporter},
-    {"coco", "COCO instances: one JSON per split, RLE masks, bbox, area; images/",
-     MakeCocoExporter},
-    {"graspnet-rect",
-     "GraspNet-1Billion rectangle grasps (.npy rows: centre, open point, "
-     "height, score, object id) from the finger labels",
-     MakeGraspnetRectExporter},
-    {"jacquard", "Jacquard grasps (x;y;theta;w;h per line) from the finger labels",
-     MakeJacquardExporter},
-    {"smd", "SMD material crops (metallic/transparent/other ImageFolder + CSV/JSON index)",
-     MakeSmdExporter},
-};
-
-std::mutex& RegistryMutex() {
-  static std::mutex m;
-  return m;
-}
-std::vector<ExporterInfo>& Registered() {
-  static std::vector<ExporterInfo> v;
-  return v;
+NamedRegistry<ExporterInfo>& Registry() {
+  // One line per built-in exporter.
+  static NamedRegistry<ExporterInfo> registry(
+      "exporter",
+      {
+          {"bop", "BOP: scene_gt/scene_camera/scene_gt_info JSON, rgb, 16-bit depth, masks, models",
+           MakeBopExporter},
+          {"card", "dataset card README.md (provenance, counts, class balance, splits, preview)",
+           MakeCardExporter},
+          {"coco", "COCO instances: one JSON per split, RLE masks, bbox, area; images/",
+           MakeCocoExporter},
+          {"graspnet-rect",
+           "GraspNet-1Billion rectangle grasps (.npy rows: centre, open point, "
+           "height, score, object id) from the finger labels",
+           MakeGraspnetRectExporter},
+          {"jacquard", "Jacquard grasps (x;y;theta;w;h per line) from the finger labels",
+           MakeJacquardExporter},
+          {"smd", "SMD material crops (metallic/transparent/other ImageFolder + CSV/JSON index)",
+           MakeSmdExporter},
+      });
+  return registry;
 }
 
 }  // namespace
 
 std::vector<ExporterInfo> Exporters() {
-  std::vector<ExporterInfo> all(std::begin(kBuiltinExporters), std::end(kBuiltinExporters));
-  {
-    std::lock_guard<std::mutex> lock(RegistryMutex());
-    all.insert(all.end(), Registered().begin(), Registered().end());
-  }
+  std::vector<ExporterInfo> all = Registry().All();
   std::sort(all.begin(), all.end(),
             [](const ExporterInfo& a, const ExporterInfo& b) { return a.name < b.name; });
   return all;
 }
 
-void RegisterExporter(const ExporterInfo& info) {
-  for (const auto& e : Exporters()) {
-    if (e.name == info.name) throw WorkError("exporter '" + info.name + "' is registered twice");
-  }
-  std::lock_guard<std::mutex> lock(RegistryMutex());
-  Registered().push_back(info);
-}
+void RegisterExporter(const ExporterInfo& info) { Registry().Add(info); }
 
 ExportSummary RunExport(const std::string& format, const std::string& input,
                         const std::string& out_dir, const ExportOptions& options) {

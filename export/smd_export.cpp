@@ -32,6 +32,12 @@ using nlohmann::ordered_json;
 namespace bingrasp {
 namespace {
 
+// The ImageFolder class folders: other, metallic, transparent (formats/manifest.h).
+constexpr int kNumMaterials = 3;
+const char* MaterialDir(int material) {
+  return MaterialClassName(static_cast<MaterialClass>(material));
+}
+
 struct Crop {
   size_t row = 0, view = 0;
   int u = 0, v = 0;              // crop centre
@@ -69,8 +75,7 @@ class SmdExporter : public Exporter {
   }
 
   void Run(const ExportSource& source, const std::string& out, ExportSummary* summary) override {
-    static const char* kClass[] = {"other", "metallic", "transparent"};
-    for (const char* c : kClass) fs::create_directories(fs::path(out) / c);
+    for (int m = 0; m < kNumMaterials; ++m) fs::create_directories(fs::path(out) / MaterialDir(m));
     std::map<size_t, std::string> split_of;
     for (const auto& [name, rows] : source.splits()) {
       for (size_t r : rows) split_of[r] = name;
@@ -97,7 +102,7 @@ class SmdExporter : public Exporter {
       for (; next < crops.size() && crops[next].row == row; ++next) {
         const Crop& c = crops[next];
         const ViewRecord& v = scene.views[c.view];
-        const std::string file = std::string(kClass[c.material]) + "/" +
+        const std::string file = std::string(MaterialDir(c.material)) + "/" +
                                  ViewStem(source.scene_index(row), c.view) + "_" +
                                  std::to_string(c.k) + ".png";
         Raster<uint8_t> img(opt_.crop_px, opt_.crop_px, 3);
@@ -109,11 +114,11 @@ class SmdExporter : public Exporter {
         }
         WritePngRgb((fs::path(out) / file).string(), img);
         const std::string split = split_of.count(row) ? split_of[row] : "";
-        csv << file << "," << kClass[c.material] << "," << split << "," << source.scene_index(row)
-            << "," << c.view << "," << c.u << "," << c.v << "," << c.grasp_u << "," << c.grasp_v
-            << "," << c.instance << "," << c.object << "\n";
+        csv << file << "," << MaterialDir(c.material) << "," << split << ","
+            << source.scene_index(row) << "," << c.view << "," << c.u << "," << c.v << ","
+            << c.grasp_u << "," << c.grasp_v << "," << c.instance << "," << c.object << "\n";
         index.push_back({{"file", file},
-                         {"class", kClass[c.material]},
+                         {"class", MaterialDir(c.material)},
                          {"split", split},
                          {"scene", source.scene_index(row)},
                          {"view", c.view},
@@ -134,7 +139,8 @@ class SmdExporter : public Exporter {
     j["crops_per_view"] = opt_.crops_per_view;
     j["balanced"] = opt_.balanced;
     j["seed"] = opt_.seed;
-    j["counts"] = {{"other", count[0]}, {"metallic", count[1]}, {"transparent", count[2]}};
+    j["counts"] = ordered_json::object();
+    for (int m = 0; m < kNumMaterials; ++m) j["counts"][MaterialDir(m)] = count[m];
     j["rejected_draws"] = rejected;
     j["crops"] = index;
     WriteFileAtomic((fs::path(out) / "index.json").string(), j.dump(1) + "\n");
@@ -206,10 +212,9 @@ class SmdExporter : public Exporter {
     for (size_t i = 0; i < crops->size(); ++i) of[(*crops)[i].material].push_back(i);
     size_t keep = SIZE_MAX;
     std::string missing;
-    static const char* kClass[] = {"other", "metallic", "transparent"};
     for (int c = 0; c < 3; ++c) {
       if (of[c].empty()) {
-        missing += std::string(missing.empty() ? "" : ", ") + kClass[c];
+        missing += std::string(missing.empty() ? "" : ", ") + MaterialDir(c);
       } else {
         keep = std::min(keep, of[c].size());
       }

@@ -268,8 +268,10 @@ struct ClassCounts {
     for (const auto& [name, c] : by_label) {
       const double total = static_cast<double>(c[0] + c[1] + c[2] + c[3]);
       auto f = [&](int64_t n) { return total > 0 ? n / total : 0.0; };
-      j[name] = {
-          {"background", f(c[0])}, {"success", f(c[1])}, {"failure", f(c[2])}, {"ignore", f(c[3])}};
+      // c[k] counts the k-th grasp class (background, success, failure, ignore).
+      const std::vector<LabelClass> classes = GraspLabelClasses();
+      j[name] = ojson::object();
+      for (int k = 0; k < 4; ++k) j[name][classes[k].name] = f(c[k]);
     }
     return j;
   }

@@ -8,6 +8,8 @@
 #include <set>
 #include <sstream>
 
+#include "formats/labels.h"
+
 namespace bingrasp {
 namespace {
 
@@ -41,19 +43,10 @@ cv::Vec3b TransitionColour(int from, int to) {
 }  // namespace
 
 std::string LabelClassName(const std::string& map, int value) {
-  if (map == "labels/region") {
-    static const char* k[] = {"interior", "edge", "corner"};
-    if (value >= 0 && value <= 2) return k[value];
-    if (value == 255) return "outside";
-  } else if (map == "labels/suction_mode") {
-    static const char* k[] = {"none", "plain", "avoidance"};
-    if (value >= 0 && value <= 2) return k[value];
-  } else {
-    static const char* k[] = {"background", "success", "failure"};
-    if (value >= 0 && value <= 2) return k[value];
-    if (value == 255) return "ignore";
-  }
-  return std::to_string(value);
+  const std::string name = map.rfind("labels/", 0) == 0 ? map.substr(7) : map;
+  const std::vector<LabelClass> classes = MapClasses(name);
+  // A map no labeler names (e.g. a label PNG compared by file) holds grasp classes.
+  return ClassNameOf(classes.empty() ? GraspLabelClasses() : classes, value);
 }
 
 ViewDiff DiffViewLabels(const ViewRecord& a, const ViewRecord& b, const DiffTolerance& tol) {

@@ -2,6 +2,8 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
+#include <vector>
 
 namespace bingrasp {
 
@@ -36,5 +38,26 @@ double AngleBinCentreRad(int k);
 int AngleBinOfRad(double theta_rad);
 // Wraps an angle to [-pi/2, pi/2) (a grasp and its 180 deg twin are the same grasp).
 double WrapGraspAngleRad(double theta_rad);
+
+// One class of a class map: its stored value and its name in reports, previews and diffs.
+struct LabelClass {
+  int value = 0;
+  std::string name;
+};
+// The classes of the built-in maps, in value order (DESIGN.md):
+std::vector<LabelClass> GraspLabelClasses();        // labels/suction, labels/finger
+std::vector<LabelClass> SuctionModeLabelClasses();  // labels/suction_mode
+std::vector<LabelClass> FingerPushLabelClasses();   // labels/finger_push
+std::vector<LabelClass> RegionLabelClasses();       // labels/region
+std::vector<LabelClass> MaterialMapClasses();       // the material map (255 = no object)
+// The classes of label map `map` ("suction", "region", ...; "material" for the material
+// map): the built-in maps' above, and those of labelers registered at run time
+// (annotate/labeler.h registers each of its maps here, so formats' previews, diffs and
+// dataset summaries name them too); empty when the map is unknown or not a class map.
+std::vector<LabelClass> MapClasses(const std::string& map);
+// Records the classes of a labeler's map (thread-safe); a built-in map keeps its own.
+void RegisterMapClasses(const std::string& map, const std::vector<LabelClass>& classes);
+// The name of `value` among `classes`, else the number as text.
+std::string ClassNameOf(const std::vector<LabelClass>& classes, int value);
 
 }  // namespace bingrasp

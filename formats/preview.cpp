@@ -227,14 +227,11 @@ Raster<uint8_t> StackRows(const std::vector<Raster<uint8_t>>& rows,
 std::map<std::string, double> ClassFractions(const SceneRecord& scene) {
   std::map<std::string, long long> count;
   std::map<std::string, long long> total;
-  static const std::map<int, const char*> kLabel = {
-      {0, "background"}, {1, "success"}, {2, "failure"}, {255, "ignore"}};
-  static const std::map<int, const char*> kMaterial = {
-      {0, "other"}, {1, "metallic"}, {2, "transparent"}, {255, "none"}};
-  static const std::map<int, const char*> kRegion = {
-      {0, "interior"}, {1, "edge"}, {2, "corner"}, {255, "outside"}};
-  auto add = [&](const std::string& map, const Raster<uint8_t>& r,
-                 const std::map<int, const char*>& names) {
+  // Class names from formats/labels.h (MapClasses): the built-in maps' and the labelers'.
+  auto add = [&](const std::string& map, const Raster<uint8_t>& r) {
+    const std::vector<LabelClass> classes = MapClasses(map);
+    std::map<int, std::string> names;
+    for (const LabelClass& c : classes) names[c.value] = c.name;
     for (uint8_t x : r.data) {
       const auto it = names.find(x);
       ++count[map + "/" + (it != names.end() ? it->second : "other_value")];
@@ -242,13 +239,11 @@ std::map<std::string, double> ClassFractions(const SceneRecord& scene) {
     total[map] += static_cast<long long>(r.data.size());
   };
   for (const auto& v : scene.views) {
-    if (!v.material.empty()) add("material", v.material, kMaterial);
-    for (const char* m : {"suction", "finger"}) {
+    if (!v.material.empty()) add("material", v.material);
+    for (const char* m : {"suction", "finger", "region"}) {
       const auto it = v.labels_u8.find(m);
-      if (it != v.labels_u8.end()) add(m, it->second, kLabel);
+      if (it != v.labels_u8.end()) add(m, it->second);
     }
-    const auto r = v.labels_u8.find("region");
-    if (r != v.labels_u8.end()) add("region", r->second, kRegion);
   }
   std::map<std::string, double> out;
   for (const auto& [key, n] : count) {

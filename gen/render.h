@@ -17,6 +17,7 @@
 #include "formats/scene.h"
 #include "gen/camera_sampler.h"
 #include "gen/sensor.h"
+#include "gen/shading.h"
 #include "geometry/primary_cast.h"
 #include "geometry/scene_geometry.h"
 
@@ -66,16 +67,6 @@ struct RenderLight {
   float radius_m = 0.0f;                                    // 0 = point light
 };
 
-// A procedural (solid) texture: two colours mixed by a pattern in object or world space.
-struct ProceduralTexture {
-  int kind = 0;  // 0 none, 1 checker, 2 stripes, 3 value noise, 4 speckle
-  Eigen::Vector3f colour_a = Eigen::Vector3f::Ones();    // linear
-  Eigen::Vector3f colour_b = Eigen::Vector3f::Zero();    // linear
-  float scale_m = 0.02f;                                 // feature size, metres
-  Eigen::Vector3f direction = Eigen::Vector3f::UnitX();  // stripes
-  uint64_t key = 0;                                      // noise key
-};
-
 struct SurfaceAppearance {
   std::vector<Eigen::Vector3f> material_linear;  // per mesh material, jittered, linear RGB
   std::vector<Eigen::Vector3f> texture_tint;     // per mesh material: multiplies texels
@@ -115,7 +106,8 @@ struct RenderTimings {
 void RenderView(const SceneGeometry& geometry, const RenderAppearance& appearance,
                 const ViewPose& pose, const RenderOptions& render, const SensorOptions& sensor,
                 uint64_t seed, int64_t scene_index, int view_index, int threads, ViewRecord* out,
-                RenderTimings* timings = nullptr, PrimaryCast* primary = nullptr);  // primary: its hits
+                RenderTimings* timings = nullptr,
+                PrimaryCast* primary = nullptr);  // primary: its hits
 
 // Geometry only (depth_gt, instance; no RGB, no noise): the cheapest pass, for labels-only
 // uses and for the benchmark. `single_ray` uses rtcIntersect1 instead of 16-wide packets

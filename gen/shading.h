@@ -1,13 +1,22 @@
-// Colour and texture helpers of the renderer (internal to gen/: render and randomisation).
+// Colour and texture helpers of the renderer (render and randomisation), below render.h.
 #pragma once
 
 #include <Eigen/Core>
 #include <cstdint>
 
-#include "formats/mesh.h"
-#include "gen/render.h"
+#include "formats/image.h"
 
 namespace bingrasp {
+
+// A procedural (solid) texture: two colours mixed by a pattern in object or world space.
+struct ProceduralTexture {
+  int kind = 0;  // 0 none, 1 checker, 2 stripes, 3 value noise, 4 speckle
+  Eigen::Vector3f colour_a = Eigen::Vector3f::Ones();    // linear
+  Eigen::Vector3f colour_b = Eigen::Vector3f::Zero();    // linear
+  float scale_m = 0.02f;                                 // feature size, metres
+  Eigen::Vector3f direction = Eigen::Vector3f::UnitX();  // stripes
+  uint64_t key = 0;                                      // noise key
+};
 
 // sRGB <-> linear (IEC 61966-2-1 transfer function).
 float SrgbToLinear(float c);

@@ -174,10 +174,9 @@ ordered_json SceneJson(const std::string& path, const SceneRecord& s) {
         std::vector<long long> c(256, 0);
         for (uint8_t m : v.material.data) ++c[m];
         const double n = std::max<size_t>(1, v.material.data.size());
-        return ordered_json{{"other", c[0] / n},
-                            {"metallic", c[1] / n},
-                            {"transparent", c[2] / n},
-                            {"none", c[255] / n}};
+        ordered_json out = ordered_json::object();
+        for (const LabelClass& m : MaterialMapClasses()) out[m.name] = c[m.value] / n;
+        return out;
       }();
     ordered_json labels = ordered_json::object();
     for (const auto& [name, r] : v.labels_u8) labels[name] = ClassFractions(r, name);

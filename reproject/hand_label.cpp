@@ -48,30 +48,24 @@ const char* kTargetHelp =
     "failure, ignore) | finger_angle_<deg> | material_<other|metallic|transparent>, or a name "
     "from the aliases file";
 
+// The value of class name `s` among `classes` (formats/labels.h), or false.
+bool ParseClassName(const std::vector<LabelClass>& classes, const std::string& s, uint8_t* value) {
+  for (const LabelClass& c : classes) {
+    if (c.name == s) {
+      *value = static_cast<uint8_t>(c.value);
+      return true;
+    }
+  }
+  return false;
+}
+
 bool ParseClass(const std::string& s, uint8_t* value) {
-  if (s == "background")
-    *value = kLabelBackground;
-  else if (s == "success")
-    *value = kLabelSuccess;
-  else if (s == "failure")
-    *value = kLabelFailure;
-  else if (s == "ignore")
-    *value = kLabelIgnore;
-  else
-    return false;
-  return true;
+  return ParseClassName(GraspLabelClasses(), s, value);
 }
 
 bool ParseMaterial(const std::string& s, uint8_t* value) {
-  if (s == "other")
-    *value = static_cast<uint8_t>(MaterialClass::kOther);
-  else if (s == "metallic")
-    *value = static_cast<uint8_t>(MaterialClass::kMetallic);
-  else if (s == "transparent")
-    *value = static_cast<uint8_t>(MaterialClass::kTransparent);
-  else
-    return false;
-  return true;
+  // A hand label names an object's material; "none" (no object) is not one.
+  return s != "none" && ParseClassName(MaterialMapClasses(), s, value);
 }
 
 std::vector<Target> ParseTargets(const std::string& label, const LabelMeOptions& options,

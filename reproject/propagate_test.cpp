@@ -168,11 +168,13 @@ TEST(Propagate, OccludedRegionsAreIgnoredNotWrong) {
   // Default normals (step spans tau: for noisy sensors), and one-pixel normals (exact depth).
   PropagationOptions exact;
   exact.normal_step_px = 1;
+  double default_wrong = -1.0;  // occluded pixels labelled wrong with the default options
   for (const PropagationOptions& o : {PropagationOptions{}, exact}) {
     const PropagationResult res =
         PropagateLabels(View(l), l.labels, View(t), LabelledFromTarget(l, t.world_from_cam), o);
     const Agreement a = Compare(l, t, res);
     const double wrong = double(a.occluded_wrong) / a.occluded;
+    if (default_wrong < 0) default_wrong = wrong;
     std::printf(
         "normal step %d px: occluded %lld px: %.2f %% ignored, %.2f %% wrong; reported "
         "occluded %lld\n",
@@ -194,7 +196,11 @@ TEST(Propagate, OccludedRegionsAreIgnoredNotWrong) {
   const Agreement a = Compare(l, t,
                               PropagateLabels(View(l), l.labels, View(t),
                                               LabelledFromTarget(l, t.world_from_cam), no_normals));
-  std::printf("no normal test: %.2f %% of occluded wrong\n", 100.0 * a.occluded_wrong / a.occluded);
+  const double no_normal_wrong = double(a.occluded_wrong) / a.occluded;
+  std::printf("no normal test: %.2f %% of occluded wrong\n", 100.0 * no_normal_wrong);
+  // Measured: 3.44 % without the normal test vs 2.14 % with it (1.6x) on this scene; the test
+  // must remove at least a quarter of the wrong pixels, or it has stopped working.
+  EXPECT_GT(no_normal_wrong, 1.3 * default_wrong);
 }
 
 TEST(Propagate, RotateAngleBitsUnderPureRoll) {

@@ -20,6 +20,7 @@
 #include <ostream>
 #include <thread>
 
+#include "formats/atomic_file.h"
 #include "formats/cli.h"
 #include "formats/config.h"
 #include "formats/error.h"
@@ -61,9 +62,6 @@ void WriteTextFile(const std::string& path, const std::string& text) {
 
 double Share(int64_t part, int64_t whole) { return whole > 0 ? double(part) / double(whole) : 0.0; }
 
-const char* kClassNames[4] = {"background", "success", "failure", "ignore"};
-const char* kMaterialNames[4] = {"other", "metallic", "transparent", "none"};
-
 ClassCounts CountClasses(const Raster<uint8_t>& r) {
   ClassCounts c{0, 0, 0, 0};
   for (uint8_t x : r.data) ++c[x < 3 ? x : 3];
@@ -87,8 +85,9 @@ nlohmann::json StatsJson(const FrameReport& f) {
   j["median_depth_residual_m"] = s.median_abs_residual_m;
   nlohmann::json classes = nlohmann::json::object();
   for (const auto& [map, c] : f.class_pixels) {
-    const char** names = map == "material" ? kMaterialNames : kClassNames;
-    for (int k = 0; k < 4; ++k) classes[map][names[k]] = c[k];
+    // c[k] counts the map's k-th class (formats/labels.h, value order; the last is 255).
+    const std::vector<LabelClass> names = MapClasses(map);
+    for (int k = 0; k < 4; ++k) classes[map][names[k].name] = c[k];
   }
   j["label_pixels"] = classes;
   return j;
@@ -534,6 +533,145 @@ void WriteFrameOutputs(const std::string& base, const LabelSet& labels,
   if (overlay) WritePngOverlay(base + ".overlay.png", rgb, *overlay);
 }
 
+// The resolved config: the options as given plus what was used (labelled frames, depth scale).
+std::string ResolvedConfigYaml(const ReprojectOptions& options,
+                               const std::vector<std::string>& labelled_frames,
+                               double depth_scale) {
+  ReprojectOptions used = options;
+  std::string names;
+  for (const std::string& s : labelled_frames) names += (names.empty() ? "" : ",") + s;
+  used.labelled_frame = names;
+  used.depth_scale = depth_scale;
+  ConfigWriter w;
+  used.Write(&w);
+  return w.Text();
+}
+
+// Each frame's labelled frames, nearest first by the given poses (a labelled frame first of
+// all itself); its reference is the first of them.
+void OrderByDistance(const std::vector<Eigen::Matrix4d>& given, const std::vector<int>& labelled,
+                     std::vector<int>* reference, std::vector<std::vector<int>>* order) {
+  const int n = static_cast<int>(given.size());
+  reference->assign(n, 0);
+  order->assign(n, {});
+  for (int i = 0; i < n; ++i) {
+    std::vector<int>& o = (*order)[i];
+    o = labelled;
+    std::stable_sort(o.begin(), o.end(), [&](int a, int b) {
+      return ViewDistance(given[a], given[i]) < ViewDistance(given[b], given[i]);
+    });
+    if (std::find(labelled.begin(), labelled.end(), i) != labelled.end()) {
+      o.erase(std::find(o.begin(), o.end(), i));
+      o.insert(o.begin(), i);
+    }
+    (*reference)[i] = o.front();
+  }
+}
+
+// Step 2 of RunReproject: the pose used for every frame (`used`, starting as the given ones),
+// refined as options.refine says, and what the refinement of each frame came to.
+std::vector<RefinementReport> RefinePoses(
+    const ReprojectOptions& options, const std::vector<CaptureFrame>& frames,
+    const std::vector<FrameData>& data, const std::vector<int>& labelled,
+    const std::vector<int>& reference, const std::vector<Eigen::Matrix4d>& given, int jobs,
+    std::vector<Eigen::Matrix4d>* used_out, std::vector<std::string>* warnings) {
+  const int n = static_cast<int>(frames.size());
+  std::vector<Eigen::Matrix4d>& used = *used_out;
+  std::vector<RefinementReport> refinement(n);
+  if (options.refine == RefineMode::kPairwise) {
+    ParallelFor(n, jobs, [&](size_t i) {
+      if (reference[i] == static_cast<int>(i)) return;
+      RefinementReport& r = refinement[i];
+      const int l = reference[i];
+      r.attempted = true;
+      r.icp = RefinePose(*data[l].cloud, *data[i].cloud, InverseRigid(given[l]) * given[i],
+                         options.icp_options);
+      if (!r.icp.converged || !r.icp.accepted) {
+        r.reason =
+            "rejected: " + (r.icp.message.empty() ? std::string("ICP failed") : r.icp.message);
+        r.agreement_before = r.agreement_after = DepthAgreementShare(
+            data[l], data[i], InverseRigid(given[l]) * given[i], options.propagation);
+        return;
+      }
+      DecideRefinement(data[l], data[i], given[l], given[i], given[l] * r.icp.refined,
+                       options.propagation, &r, &used[i]);
+    });
+  } else if (options.refine == RefineMode::kGlobal) {
+    std::vector<IcpResult> icp_to_ref(n);
+    const std::vector<Eigen::Matrix4d> solved =
+        RefineGlobal(frames, data, labelled, reference, options, jobs, &icp_to_ref, warnings);
+    // The anchor (first labelled frame) keeps its pose; every other frame, labelled ones
+    // included, keeps its solved pose only if agreement with its reference improves.
+    ParallelFor(n, jobs, [&](size_t i) {
+      RefinementReport& r = refinement[i];
+      r.icp = icp_to_ref[i];
+      if (static_cast<int>(i) == labelled.front()) return;
+      r.attempted = true;
+      const int l = reference[i] == static_cast<int>(i) ? labelled.front() : reference[i];
+      DecideRefinement(data[l], data[i], solved[l], given[i], solved[i], options.propagation, &r,
+                       &used[i]);
+      if (r.accepted) r.reason = "global " + r.reason;
+    });
+    // A labelled frame whose pose changed is the reference of others: re-check them with the
+    // pose actually used for it.
+    for (int i = 0; i < n; ++i) {
+      const int l = reference[i];
+      if (l == i || !refinement[i].accepted || used[l] == solved[l]) continue;
+      DecideRefinement(data[l], data[i], used[l], given[i], solved[i], options.propagation,
+                       &refinement[i], &used[i]);
+    }
+  }
+  return refinement;
+}
+
+// A frame with its propagated labels, as a view of the --hdf5 scene file.
+ViewRecord PropagatedView(const FrameData& frame, const Eigen::Matrix4d& world_from_cam,
+                          const LabelSet& labels) {
+  ViewRecord v;
+  v.intrinsics = frame.images.intrinsics;
+  // Capture poses are accepted to 1e-3 (real pose files); a scene file holds exact ones.
+  v.world_from_cam = NearestRigidPose(world_from_cam);
+  v.rgb = frame.images.rgb;
+  v.depth = frame.images.depth_m;
+  if (!labels.material.empty()) v.material = labels.material;
+  if (!labels.suction.empty()) v.labels_u8["suction"] = labels.suction;
+  if (!labels.finger.empty()) v.labels_u8["finger"] = labels.finger;
+  if (!labels.finger_angles.empty()) v.labels_u16["finger_angles"] = labels.finger_angles;
+  return v;
+}
+
+// Step 4: the report, the scene file and the image folder, each written whole or not at all.
+void CommitOutputs(const ReprojectOptions& options, const std::string& staging,
+                   const ReprojectReport& report, std::vector<ViewRecord>&& views) {
+  const std::string json = ReportJson(report);
+  if (options.write_images) {
+    WriteTextFile((fs::path(staging) / "config.yaml").string(), report.config_yaml);
+    if (options.report_path.empty())
+      WriteTextFile((fs::path(staging) / "report.json").string(), json);
+  }
+  if (!options.hdf5_path.empty()) {
+    SceneRecord scene;
+    scene.generator_version = std::string("bingrasp-reproject ") + BingraspVersion();
+    scene.git_sha = BingraspGitSha();
+    scene.config_yaml = report.config_yaml;
+    scene.manifest_path = options.capture_dir;
+    scene.views = std::move(views);
+    WriteScene(options.hdf5_path, scene);
+  }
+  if (!options.report_path.empty()) WriteFileAtomic(options.report_path, json);
+  if (options.write_images) {
+    const fs::path out(options.out_dir);
+    if (fs::exists(out)) {
+      const std::string old = staging + ".old";
+      fs::rename(out, old);
+      fs::rename(staging, out);
+      fs::remove_all(old);
+    } else {
+      fs::rename(staging, out);
+    }
+  }
+}
+
 }  // namespace
 
 ReprojectReport RunReproject(const ReprojectOptions& options) {
@@ -563,17 +701,7 @@ ReprojectReport RunReproject(const ReprojectOptions& options) {
         LoadHandLabel(g.specs, data[g.frame].images.intrinsics.width,
                       data[g.frame].images.intrinsics.height, label_me, &report.warnings);
   }
-  {
-    // The resolved config records what was used: labelled frames and depth scale.
-    ReprojectOptions used = options;
-    std::string names;
-    for (const std::string& s : report.labelled_frames) names += (names.empty() ? "" : ",") + s;
-    used.labelled_frame = names;
-    used.depth_scale = capture.depth_scale;
-    ConfigWriter w;
-    used.Write(&w);
-    report.config_yaml = w.Text();
-  }
+  report.config_yaml = ResolvedConfigYaml(options, report.labelled_frames, capture.depth_scale);
   const std::string staging = PrepareOutputs(options, &report.warnings);
   const int jobs = std::max(1, ResolveJobs(options.jobs));
   const bool refine = options.refine != RefineMode::kNone;
@@ -588,66 +716,15 @@ ReprojectReport RunReproject(const ReprojectOptions& options) {
       progress.Update(++loaded);
     });
     // 2. Poses. Each frame's reference: the nearest labelled frame by the given poses.
-    std::vector<Eigen::Matrix4d> given(n), used(n);
-    for (int i = 0; i < n; ++i) given[i] = used[i] = frames[i].world_from_cam;
-    std::vector<int> reference(n);
-    std::vector<std::vector<int>> order(n);
-    for (int i = 0; i < n; ++i) {
-      order[i] = labelled;
-      std::stable_sort(order[i].begin(), order[i].end(), [&](int a, int b) {
-        return ViewDistance(given[a], given[i]) < ViewDistance(given[b], given[i]);
-      });
-      if (std::find(labelled.begin(), labelled.end(), i) != labelled.end()) {
-        order[i].erase(std::find(order[i].begin(), order[i].end(), i));
-        order[i].insert(order[i].begin(), i);
-      }
-      reference[i] = order[i].front();
-    }
-    std::vector<RefinementReport> refinement(n);
+    std::vector<Eigen::Matrix4d> given(n);
+    for (int i = 0; i < n; ++i) given[i] = frames[i].world_from_cam;
+    std::vector<Eigen::Matrix4d> used = given;
+    std::vector<int> reference;
+    std::vector<std::vector<int>> order;
+    OrderByDistance(given, labelled, &reference, &order);
     const auto tr = std::chrono::steady_clock::now();
-    if (options.refine == RefineMode::kPairwise) {
-      ParallelFor(n, jobs, [&](size_t i) {
-        if (reference[i] == static_cast<int>(i)) return;
-        RefinementReport& r = refinement[i];
-        const int l = reference[i];
-        r.attempted = true;
-        r.icp = RefinePose(*data[l].cloud, *data[i].cloud, InverseRigid(given[l]) * given[i],
-                           options.icp_options);
-        if (!r.icp.converged || !r.icp.accepted) {
-          r.reason =
-              "rejected: " + (r.icp.message.empty() ? std::string("ICP failed") : r.icp.message);
-          r.agreement_before = r.agreement_after = DepthAgreementShare(
-              data[l], data[i], InverseRigid(given[l]) * given[i], options.propagation);
-          return;
-        }
-        DecideRefinement(data[l], data[i], given[l], given[i], given[l] * r.icp.refined,
-                         options.propagation, &r, &used[i]);
-      });
-    } else if (options.refine == RefineMode::kGlobal) {
-      std::vector<IcpResult> icp_to_ref(n);
-      const std::vector<Eigen::Matrix4d> solved = RefineGlobal(
-          frames, data, labelled, reference, options, jobs, &icp_to_ref, &report.warnings);
-      // The anchor (first labelled frame) keeps its pose; every other frame, labelled ones
-      // included, keeps its solved pose only if agreement with its reference improves.
-      ParallelFor(n, jobs, [&](size_t i) {
-        RefinementReport& r = refinement[i];
-        r.icp = icp_to_ref[i];
-        if (static_cast<int>(i) == labelled.front()) return;
-        r.attempted = true;
-        const int l = reference[i] == static_cast<int>(i) ? labelled.front() : reference[i];
-        DecideRefinement(data[l], data[i], solved[l], given[i], solved[i], options.propagation, &r,
-                         &used[i]);
-        if (r.accepted) r.reason = "global " + r.reason;
-      });
-      // A labelled frame whose pose changed is the reference of others: re-check them with the
-      // pose actually used for it.
-      for (int i = 0; i < n; ++i) {
-        const int l = reference[i];
-        if (l == i || !refinement[i].accepted || used[l] == solved[l]) continue;
-        DecideRefinement(data[l], data[i], used[l], given[i], solved[i], options.propagation,
-                         &refinement[i], &used[i]);
-      }
-    }
+    const std::vector<RefinementReport> refinement = RefinePoses(
+        options, frames, data, labelled, reference, given, jobs, &used, &report.warnings);
     report.seconds_refine =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - tr).count();
     // 3. Hand labels of several frames fused in 3D, then every frame from its nearest views.
@@ -679,18 +756,7 @@ ReprojectReport RunReproject(const ReprojectOptions& options) {
         WriteFrameOutputs((fs::path(staging) / frames[i].name).string(), p.labels,
                           data[i].images.rgb);
       }
-      if (want_hdf5) {
-        ViewRecord& v = views[i];
-        v.intrinsics = data[i].images.intrinsics;
-        // Capture poses are accepted to 1e-3 (real pose files); a scene file holds exact ones.
-        v.world_from_cam = NearestRigidPose(used[i]);
-        v.rgb = data[i].images.rgb;
-        v.depth = data[i].images.depth_m;
-        if (!p.labels.material.empty()) v.material = p.labels.material;
-        if (!p.labels.suction.empty()) v.labels_u8["suction"] = p.labels.suction;
-        if (!p.labels.finger.empty()) v.labels_u8["finger"] = p.labels.finger;
-        if (!p.labels.finger_angles.empty()) v.labels_u16["finger_angles"] = p.labels.finger_angles;
-      }
+      if (want_hdf5) views[i] = PropagatedView(data[i], used[i], p.labels);
     });
     progress.Update(2 * n);
     progress.Finish();
@@ -702,37 +768,7 @@ ReprojectReport RunReproject(const ReprojectOptions& options) {
     }
     report.seconds_total =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const std::string json = ReportJson(report);
-    if (options.write_images) {
-      WriteTextFile((fs::path(staging) / "config.yaml").string(), report.config_yaml);
-      if (options.report_path.empty())
-        WriteTextFile((fs::path(staging) / "report.json").string(), json);
-    }
-    if (want_hdf5) {
-      SceneRecord scene;
-      scene.generator_version = std::string("bingrasp-reproject ") + BingraspVersion();
-      scene.git_sha = BingraspGitSha();
-      scene.config_yaml = report.config_yaml;
-      scene.manifest_path = options.capture_dir;
-      scene.views = std::move(views);
-      WriteScene(options.hdf5_path, scene);
-    }
-    if (!options.report_path.empty()) {
-      const std::string tmp = options.report_path + ".partial-" + std::to_string(getpid());
-      WriteTextFile(tmp, json);
-      fs::rename(tmp, options.report_path);
-    }
-    if (options.write_images) {
-      const fs::path out(options.out_dir);
-      if (fs::exists(out)) {
-        const std::string old = staging + ".old";
-        fs::rename(out, old);
-        fs::rename(staging, out);
-        fs::remove_all(old);
-      } else {
-        fs::rename(staging, out);
-      }
-    }
+    CommitOutputs(options, staging, report, std::move(views));
   } catch (...) {
     if (!staging.empty()) {
       std::error_code ec;

@@ -11,6 +11,34 @@
 
 namespace {
 
+// --batch DIR: every capture under DIR with the shared options `o`; exit 1 if any failed.
+int RunBatchTool(const bingrasp::ReprojectOptions& o, const std::string& batch_dir, bool resume) {
+  using namespace bingrasp;
+  if (!o.capture_dir.empty() || !o.label_specs.empty() || !o.labelled_frame.empty() ||
+      !o.hdf5_path.empty() || !o.report_path.empty()) {
+    throw InputError(
+        "--batch takes the captures and their labels from the folder: drop "
+        "--capture, --label, --labelled-frame, --report and --hdf5");
+  }
+  BatchOptions b;
+  b.captures_dir = batch_dir;
+  b.out_dir = o.out_dir;
+  b.jobs = o.jobs;
+  b.resume = resume;
+  b.base = o;
+  b.base.capture_dir = "-";
+  b.base.label_specs = {"-"};
+  b.base.Check();  // the shared options, before any capture runs
+  const std::vector<BatchCapture> results = RunBatch(b, std::cout);
+  bool failed = false;
+  for (const BatchCapture& c : results) {
+    if (c.status != "failed") continue;
+    std::cerr << "bingrasp-reproject: capture " << c.name << " failed: " << c.error << "\n";
+    failed = true;
+  }
+  return failed ? kExitWorkFailure : kExitOk;
+}
+
 int RunReprojectTool(int argc, char** argv) {
   using namespace bingrasp;
   ReprojectOptions o;
@@ -127,33 +155,7 @@ int RunReprojectTool(int argc, char** argv) {
                                       : RefineMode::kNone;
   }
 
-  if (!batch_dir.empty()) {
-    if (!o.capture_dir.empty() || !o.label_specs.empty() || !o.labelled_frame.empty() ||
-        !o.hdf5_path.empty() || !o.report_path.empty()) {
-      throw InputError(
-          "--batch takes the captures and their labels from the folder: drop "
-          "--capture, --label, --labelled-frame, --report and --hdf5");
-    }
-    BatchOptions b;
-    b.captures_dir = batch_dir;
-    b.out_dir = o.out_dir;
-    b.jobs = o.jobs;
-    b.resume = resume;
-    b.base = o;
-    b.base.capture_dir = "-";
-    b.base.label_specs = {"-"};
-    b.base.Check();  // the shared options, before any capture runs
-    const std::vector<BatchCapture> results = RunBatch(b, std::cout);
-    for (const BatchCapture& c : results) {
-      if (c.status == "failed") {
-        std::cerr << "bingrasp-reproject: capture " << c.name << " failed: " << c.error << "\n";
-      }
-    }
-    for (const BatchCapture& c : results) {
-      if (c.status == "failed") return kExitWorkFailure;
-    }
-    return kExitOk;
-  }
+  if (!batch_dir.empty()) return RunBatchTool(o, batch_dir, resume);
   if (resume) throw InputError("--resume needs --batch");
   if (o.capture_dir.empty()) throw InputError("--capture DIR is required (or --batch DIR)");
   if (o.label_specs.empty())

@@ -89,231 +89,244 @@ Eigen::Matrix4d Translation(double x, double y, double z) {
   return t;
 }
 
+// The sample catalogue, one object each.
+Sample TeaBox() {
+  Sample x;
+  x.name = "tea_box";
+  x.comment = "cardboard tea box, 135 x 75 x 65 mm, 110 g with 25 bags; textured";
+  x.mesh = MakeBox({0.135, 0.075, 0.065}, {0, 0, 0.0325});
+  x.texture = true;
+  x.format = Format::kObj;
+  x.mass_line = "mass_kg: 0.110";
+  x.material = "other";
+  x.color_srgb = {0.20, 0.45, 0.25};
+  x.friction = 0.5;
+  return x;
+}
+
+Sample SodaCan() {
+  Sample x;
+  x.name = "soda_can";
+  x.comment = "330 ml aluminium drink can, 66 mm x 122 mm, 350 g full";
+  x.mesh = MakeLathe(P({{0, 0.005},
+                        {0.022, 0.002},
+                        {0.026, 0.0},
+                        {0.031, 0.0015},
+                        {0.033, 0.008},
+                        {0.033, 0.108},
+                        {0.0285, 0.118},
+                        {0.027, 0.1225},
+                        {0.0245, 0.122},
+                        {0, 0.121}}),
+                     48);
+  x.format = Format::kStlBinaryMm;
+  x.mass_line = "mass_kg: 0.350";
+  x.material = "metallic";
+  x.color_srgb = {0.75, 0.10, 0.12};
+  x.friction = 0.35;
+  return x;
+}
+
+Sample WaterBottle() {
+  Sample x;
+  x.name = "water_bottle";
+  x.comment = "500 ml PET water bottle with cap, 64 mm x 218 mm, 520 g full";
+  x.mesh = MakeLathe(P({{0, 0.002},
+                        {0.025, 0.0},
+                        {0.031, 0.004},
+                        {0.032, 0.012},
+                        {0.032, 0.060},
+                        {0.030, 0.075},
+                        {0.032, 0.090},
+                        {0.032, 0.140},
+                        {0.028, 0.165},
+                        {0.018, 0.185},
+                        {0.0135, 0.192},
+                        {0.0135, 0.202},
+                        {0.0145, 0.203},
+                        {0.0145, 0.218},
+                        {0, 0.218}}),
+                     40);
+  x.format = Format::kPly;
+  x.mass_line = "mass_kg: 0.520";
+  x.material = "transparent";
+  x.color_srgb = {0.85, 0.92, 0.95};
+  x.opacity = 0.3;
+  x.friction = 0.3;
+  return x;
+}
+
+Sample Mug() {
+  Sample x;
+  x.name = "mug";
+  x.comment = "ceramic coffee mug with handle, 82 mm x 95 mm (+26 mm handle), 300 g";
+  // Up the outside, over the rim and down the inside: a hollow vessel with a 3.5 mm wall.
+  x.mesh = MakeLathe(P({{0, 0},
+                        {0.038, 0},
+                        {0.041, 0.003},
+                        {0.041, 0.095},
+                        {0.0375, 0.095},
+                        {0.0375, 0.007},
+                        {0, 0.007}}),
+                     48);
+  std::vector<Eigen::Vector3d> path = {{0.038, 0, 0.078}, {0.041, 0, 0.078}};
+  for (int i = 1; i < 12; ++i) {
+    const double t = kPi / 2 - kPi * i / 12;
+    path.emplace_back(0.041 + 0.026 * std::cos(t), 0, 0.050 + 0.028 * std::sin(t));
+  }
+  path.emplace_back(0.041, 0, 0.022);
+  path.emplace_back(0.038, 0, 0.022);
+  // The handle's ends sit inside the wall, so the solid is one piece.
+  AppendMesh(&x.mesh, MakeSweptTube(path, std::vector<double>(path.size(), 0.005), 16));
+  SingleMaterial(&x.mesh);
+  x.format = Format::kObj;
+  x.mass_line = "mass_kg: 0.300";
+  x.material = "other";
+  x.color_srgb = {0.92, 0.92, 0.88};
+  x.friction = 0.45;
+  return x;
+}
+
+Sample CerealBowl() {
+  Sample x;
+  x.name = "cereal_bowl";
+  x.comment = "ceramic cereal bowl, 150 mm x 55 mm, 300 g";
+  x.mesh = MakeLathe(P({{0, 0},
+                        {0.034, 0},
+                        {0.036, 0.008},
+                        {0.055, 0.020},
+                        {0.068, 0.036},
+                        {0.075, 0.055},
+                        {0.071, 0.055},
+                        {0.064, 0.037},
+                        {0.051, 0.022},
+                        {0.032, 0.012},
+                        {0, 0.012}}),
+                     48);
+  x.format = Format::kObj;
+  x.mass_line = "mass_kg: 0.300";
+  x.material = "other";
+  x.color_srgb = {0.75, 0.35, 0.25};
+  x.friction = 0.45;
+  return x;
+}
+
+Sample Banana() {
+  Sample x;
+  x.name = "banana";
+  x.comment = "banana, 190 mm along the curve, 36 mm thick, 120 g";
+  std::vector<Eigen::Vector3d> path;
+  std::vector<double> radius;
+  const int n = 20;
+  for (int i = 0; i <= n; ++i) {
+    const double u = static_cast<double>(i) / n;
+    const double t = (-0.25 + 0.5 * u) * kPi;  // a 90 deg arc of radius 120 mm
+    path.emplace_back(0.12 * std::sin(t), 0.12 * (1 - std::cos(t)), 0.018);
+    radius.push_back(0.004 + 0.014 * std::pow(std::sin(kPi * u), 0.6));
+  }
+  x.mesh = MakeSweptTube(path, radius, 16);
+  x.format = Format::kPly;
+  x.mass_line = "mass_kg: 0.120";
+  x.material = "other";
+  x.color_srgb = {0.95, 0.80, 0.20};
+  x.friction = 0.5;
+  return x;
+}
+
+Sample AluminiumPlate() {
+  Sample x;
+  x.name = "aluminium_plate";
+  x.comment = "thin aluminium plate, 150 x 100 x 2 mm, density of aluminium (81 g)";
+  x.mesh = MakeBox({0.150, 0.100, 0.002}, {0, 0, 0.001});
+  x.format = Format::kStlAsciiMm;
+  x.mass_line = "density_kg_m3: 2700";
+  x.material = "metallic";
+  x.color_srgb = {0.80, 0.80, 0.82};
+  x.friction = 0.3;
+  return x;
+}
+
+Sample HexBoltM8x40() {
+  Sample x;
+  x.name = "hex_bolt_m8x40";
+  x.comment = "M8 x 40 steel hex bolt (13 mm across flats), density of steel (~20 g)";
+  const double head_r = 0.0065 / std::cos(kPi / 6);  // circumradius of the hexagon
+  x.mesh = MakeLathe(P({{0, 0}, {head_r, 0}, {head_r, 0.0053}, {0, 0.0053}}), 6);
+  std::vector<std::pair<double, double>> shaft = {{0, 0.0053}, {0.0040, 0.0053}, {0.0040, 0.0233}};
+  for (int i = 0; i < 16; ++i) {  // 1.25 mm thread pitch
+    shaft.emplace_back(0.0034, 0.0233 + 0.00125 * i + 0.000625);
+    shaft.emplace_back(0.0040, 0.0233 + 0.00125 * (i + 1));
+  }
+  shaft.emplace_back(0.0036, 0.0453);
+  shaft.emplace_back(0, 0.0453);
+  std::vector<Eigen::Vector2d> profile;
+  for (const auto& [r, z] : shaft) profile.emplace_back(r, z);
+  AppendMesh(&x.mesh, MakeLathe(profile, 20));
+  SingleMaterial(&x.mesh);
+  x.format = Format::kStlBinaryMm;
+  x.mass_line = "density_kg_m3: 7850";
+  x.material = "metallic";
+  x.color_srgb = {0.55, 0.56, 0.58};
+  x.friction = 0.35;
+  x.weight = 0.5;
+  return x;
+}
+
+Sample RubberRing() {
+  Sample x;
+  x.name = "rubber_ring";
+  x.comment = "rubber ring (torus), 76 mm outer diameter, 16 mm thick, density of rubber (44 g)";
+  x.mesh = MakeTorus(0.030, 0.008, 48, 16);
+  TransformMesh(&x.mesh, Translation(0, 0, 0.008));
+  x.format = Format::kObj;
+  x.mass_line = "density_kg_m3: 1150";
+  x.material = "other";
+  x.color_srgb = {0.80, 0.15, 0.10};
+  x.friction = 0.9;
+  x.restitution = 0.4;
+  return x;
+}
+
+Sample GlassTumbler() {
+  Sample x;
+  x.name = "glass_tumbler";
+  x.comment = "glass tumbler, 76 mm x 100 mm, 230 g";
+  x.mesh = MakeLathe(P({{0, 0},
+                        {0.030, 0},
+                        {0.032, 0.002},
+                        {0.038, 0.100},
+                        {0.0355, 0.100},
+                        {0.0295, 0.012},
+                        {0, 0.012}}),
+                     48);
+  x.format = Format::kObj;
+  x.mass_line = "mass_kg: 0.230";
+  x.material = "transparent";
+  x.color_srgb = {0.90, 0.95, 0.95};
+  x.opacity = 0.2;
+  x.friction = 0.35;
+  return x;
+}
+
+Sample TennisBall() {
+  Sample x;
+  x.name = "tennis_ball";
+  x.comment = "tennis ball, 67 mm diameter, 58 g (ITF rules)";
+  x.mesh = MakeSphere(0.0335, 20, 32);
+  TransformMesh(&x.mesh, Translation(0, 0, 0.0335));
+  x.format = Format::kStlBinary;
+  x.mass_line = "mass_kg: 0.058";
+  x.material = "other";
+  x.color_srgb = {0.80, 0.90, 0.20};
+  x.friction = 0.7;
+  x.restitution = 0.6;
+  return x;
+}
+
 std::vector<Sample> MakeSamples() {
-  std::vector<Sample> s;
-  {
-    Sample x;
-    x.name = "tea_box";
-    x.comment = "cardboard tea box, 135 x 75 x 65 mm, 110 g with 25 bags; textured";
-    x.mesh = MakeBox({0.135, 0.075, 0.065}, {0, 0, 0.0325});
-    x.texture = true;
-    x.format = Format::kObj;
-    x.mass_line = "mass_kg: 0.110";
-    x.material = "other";
-    x.color_srgb = {0.20, 0.45, 0.25};
-    x.friction = 0.5;
-    s.push_back(x);
-  }
-  {
-    Sample x;
-    x.name = "soda_can";
-    x.comment = "330 ml aluminium drink can, 66 mm x 122 mm, 350 g full";
-    x.mesh = MakeLathe(P({{0, 0.005},
-                          {0.022, 0.002},
-                          {0.026, 0.0},
-                          {0.031, 0.0015},
-                          {0.033, 0.008},
-                          {0.033, 0.108},
-                          {0.0285, 0.118},
-                          {0.027, 0.1225},
-                          {0.0245, 0.122},
-                          {0, 0.121}}),
-                       48);
-    x.format = Format::kStlBinaryMm;
-    x.mass_line = "mass_kg: 0.350";
-    x.material = "metallic";
-    x.color_srgb = {0.75, 0.10, 0.12};
-    x.friction = 0.35;
-    s.push_back(x);
-  }
-  {
-    Sample x;
-    x.name = "water_bottle";
-    x.comment = "500 ml PET water bottle with cap, 64 mm x 218 mm, 520 g full";
-    x.mesh = MakeLathe(P({{0, 0.002},
-                          {0.025, 0.0},
-                          {0.031, 0.004},
-                          {0.032, 0.012},
-                          {0.032, 0.060},
-                          {0.030, 0.075},
-                          {0.032, 0.090},
-                          {0.032, 0.140},
-                          {0.028, 0.165},
-                          {0.018, 0.185},
-                          {0.0135, 0.192},
-                          {0.0135, 0.202},
-                          {0.0145, 0.203},
-                          {0.0145, 0.218},
-                          {0, 0.218}}),
-                       40);
-    x.format = Format::kPly;
-    x.mass_line = "mass_kg: 0.520";
-    x.material = "transparent";
-    x.color_srgb = {0.85, 0.92, 0.95};
-    x.opacity = 0.3;
-    x.friction = 0.3;
-    s.push_back(x);
-  }
-  {
-    Sample x;
-    x.name = "mug";
-    x.comment = "ceramic coffee mug with handle, 82 mm x 95 mm (+26 mm handle), 300 g";
-    // Up the outside, over the rim and down the inside: a hollow vessel with a 3.5 mm wall.
-    x.mesh = MakeLathe(P({{0, 0},
-                          {0.038, 0},
-                          {0.041, 0.003},
-                          {0.041, 0.095},
-                          {0.0375, 0.095},
-                          {0.0375, 0.007},
-                          {0, 0.007}}),
-                       48);
-    std::vector<Eigen::Vector3d> path = {{0.038, 0, 0.078}, {0.041, 0, 0.078}};
-    for (int i = 1; i < 12; ++i) {
-      const double t = kPi / 2 - kPi * i / 12;
-      path.emplace_back(0.041 + 0.026 * std::cos(t), 0, 0.050 + 0.028 * std::sin(t));
-    }
-    path.emplace_back(0.041, 0, 0.022);
-    path.emplace_back(0.038, 0, 0.022);
-    // The handle's ends sit inside the wall, so the solid is one piece.
-    AppendMesh(&x.mesh, MakeSweptTube(path, std::vector<double>(path.size(), 0.005), 16));
-    SingleMaterial(&x.mesh);
-    x.format = Format::kObj;
-    x.mass_line = "mass_kg: 0.300";
-    x.material = "other";
-    x.color_srgb = {0.92, 0.92, 0.88};
-    x.friction = 0.45;
-    s.push_back(x);
-  }
-  {
-    Sample x;
-    x.name = "cereal_bowl";
-    x.comment = "ceramic cereal bowl, 150 mm x 55 mm, 300 g";
-    x.mesh = MakeLathe(P({{0, 0},
-                          {0.034, 0},
-                          {0.036, 0.008},
-                          {0.055, 0.020},
-                          {0.068, 0.036},
-                          {0.075, 0.055},
-                          {0.071, 0.055},
-                          {0.064, 0.037},
-                          {0.051, 0.022},
-                          {0.032, 0.012},
-                          {0, 0.012}}),
-                       48);
-    x.format = Format::kObj;
-    x.mass_line = "mass_kg: 0.300";
-    x.material = "other";
-    x.color_srgb = {0.75, 0.35, 0.25};
-    x.friction = 0.45;
-    s.push_back(x);
-  }
-  {
-    Sample x;
-    x.name = "banana";
-    x.comment = "banana, 190 mm along the curve, 36 mm thick, 120 g";
-    std::vector<Eigen::Vector3d> path;
-    std::vector<double> radius;
-    const int n = 20;
-    for (int i = 0; i <= n; ++i) {
-      const double u = static_cast<double>(i) / n;
-      const double t = (-0.25 + 0.5 * u) * kPi;  // a 90 deg arc of radius 120 mm
-      path.emplace_back(0.12 * std::sin(t), 0.12 * (1 - std::cos(t)), 0.018);
-      radius.push_back(0.004 + 0.014 * std::pow(std::sin(kPi * u), 0.6));
-    }
-    x.mesh = MakeSweptTube(path, radius, 16);
-    x.format = Format::kPly;
-    x.mass_line = "mass_kg: 0.120";
-    x.material = "other";
-    x.color_srgb = {0.95, 0.80, 0.20};
-    x.friction = 0.5;
-    s.push_back(x);
-  }
-  {
-    Sample x;
-    x.name = "aluminium_plate";
-    x.comment = "thin aluminium plate, 150 x 100 x 2 mm, density of aluminium (81 g)";
-    x.mesh = MakeBox({0.150, 0.100, 0.002}, {0, 0, 0.001});
-    x.format = Format::kStlAsciiMm;
-    x.mass_line = "density_kg_m3: 2700";
-    x.material = "metallic";
-    x.color_srgb = {0.80, 0.80, 0.82};
-    x.friction = 0.3;
-    s.push_back(x);
-  }
-  {
-    Sample x;
-    x.name = "hex_bolt_m8x40";
-    x.comment = "M8 x 40 steel hex bolt (13 mm across flats), density of steel (~20 g)";
-    const double head_r = 0.0065 / std::cos(kPi / 6);  // circumradius of the hexagon
-    x.mesh = MakeLathe(P({{0, 0}, {head_r, 0}, {head_r, 0.0053}, {0, 0.0053}}), 6);
-    std::vector<std::pair<double, double>> shaft = {
-        {0, 0.0053}, {0.0040, 0.0053}, {0.0040, 0.0233}};
-    for (int i = 0; i < 16; ++i) {  // 1.25 mm thread pitch
-      shaft.emplace_back(0.0034, 0.0233 + 0.00125 * i + 0.000625);
-      shaft.emplace_back(0.0040, 0.0233 + 0.00125 * (i + 1));
-    }
-    shaft.emplace_back(0.0036, 0.0453);
-    shaft.emplace_back(0, 0.0453);
-    std::vector<Eigen::Vector2d> profile;
-    for (const auto& [r, z] : shaft) profile.emplace_back(r, z);
-    AppendMesh(&x.mesh, MakeLathe(profile, 20));
-    SingleMaterial(&x.mesh);
-    x.format = Format::kStlBinaryMm;
-    x.mass_line = "density_kg_m3: 7850";
-    x.material = "metallic";
-    x.color_srgb = {0.55, 0.56, 0.58};
-    x.friction = 0.35;
-    x.weight = 0.5;
-    s.push_back(x);
-  }
-  {
-    Sample x;
-    x.name = "rubber_ring";
-    x.comment = "rubber ring (torus), 76 mm outer diameter, 16 mm thick, density of rubber (44 g)";
-    x.mesh = MakeTorus(0.030, 0.008, 48, 16);
-    TransformMesh(&x.mesh, Translation(0, 0, 0.008));
-    x.format = Format::kObj;
-    x.mass_line = "density_kg_m3: 1150";
-    x.material = "other";
-    x.color_srgb = {0.80, 0.15, 0.10};
-    x.friction = 0.9;
-    x.restitution = 0.4;
-    s.push_back(x);
-  }
-  {
-    Sample x;
-    x.name = "glass_tumbler";
-    x.comment = "glass tumbler, 76 mm x 100 mm, 230 g";
-    x.mesh = MakeLathe(P({{0, 0},
-                          {0.030, 0},
-                          {0.032, 0.002},
-                          {0.038, 0.100},
-                          {0.0355, 0.100},
-                          {0.0295, 0.012},
-                          {0, 0.012}}),
-                       48);
-    x.format = Format::kObj;
-    x.mass_line = "mass_kg: 0.230";
-    x.material = "transparent";
-    x.color_srgb = {0.90, 0.95, 0.95};
-    x.opacity = 0.2;
-    x.friction = 0.35;
-    s.push_back(x);
-  }
-  {
-    Sample x;
-    x.name = "tennis_ball";
-    x.comment = "tennis ball, 67 mm diameter, 58 g (ITF rules)";
-    x.mesh = MakeSphere(0.0335, 20, 32);
-    TransformMesh(&x.mesh, Translation(0, 0, 0.0335));
-    x.format = Format::kStlBinary;
-    x.mass_line = "mass_kg: 0.058";
-    x.material = "other";
-    x.color_srgb = {0.80, 0.90, 0.20};
-    x.friction = 0.7;
-    x.restitution = 0.6;
-    s.push_back(x);
-  }
+  std::vector<Sample> s = {TeaBox(),     SodaCan(),      WaterBottle(),    Mug(),
+                           CerealBowl(), Banana(),       AluminiumPlate(), HexBoltM8x40(),
+                           RubberRing(), GlassTumbler(), TennisBall()};
   for (auto& x : s) Paint(&x.mesh, x.color_srgb, x.opacity);
   return s;
 }
