@@ -191,11 +191,12 @@ int RunScenes(const GenCommand& command, GenContext& context, const SceneRange& 
   const auto num = static_cast<int64_t>(indices.size());
   const int jobs = ResolveJobs(context.config.dataset.jobs);
   const int threads = static_cast<int>(std::max<int64_t>(1, std::min<int64_t>(jobs, num)));
-  // Every scene renders and labels on all cores: a core whose own scene is in physics or
-  // being written, or that has no scene left (the end of a run), helps the others instead
-  // of idling (bench-pipeline: 1.18 vs 0.99 views/s for 4 scenes on 2 cores). The OS shares
-  // the cores between the extra threads; results do not depend on thread counts.
-  context.threads_per_scene = std::max(1, jobs);
+  // Each scene renders and labels on twice its share of the cores: a core whose own scene is
+  // in physics or being written, or that has no scene left (the end of a run), helps another
+  // scene instead of idling (bench-pipeline: 1.25 vs 0.99 views/s for 4 scenes on 2 cores).
+  // The OS shares the cores between the extra threads (at most 2x as many as cores); results
+  // do not depend on thread counts.
+  context.threads_per_scene = std::min(jobs, 2 * std::max(1, jobs / threads));
   SceneWriteOptions write_options;
   write_options.deflate_level = context.config.dataset.deflate_level;
   write_options.compression_threads = 1;  // parallelism comes from one scene per worker
