@@ -19,13 +19,8 @@ namespace {
 // (AssetLoadOptions::texture_px_per_m).
 void CapTextures(const AssetLoadOptions& options, TriangleMesh* mesh) {
   if (!(options.texture_px_per_m > 0.0) || mesh->positions_m.empty()) return;
-  Eigen::Vector3f lo = mesh->positions_m[0], hi = lo;
-  for (const Eigen::Vector3f& p : mesh->positions_m) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  const double needed_texels =
-      kTexelsPerScreenPixel * options.texture_px_per_m * static_cast<double>((hi - lo).norm());
+  const double diagonal_m = static_cast<double>((mesh->bbox_max_m() - mesh->bbox_min_m()).norm());
+  const double needed_texels = kTexelsPerScreenPixel * options.texture_px_per_m * diagonal_m;
   for (Material& m : mesh->materials) {
     while (!m.texture.empty() && std::min(m.texture.width, m.texture.height) / 2 >= needed_texels &&
            std::min(m.texture.width, m.texture.height) >= 2) {

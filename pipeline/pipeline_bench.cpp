@@ -43,21 +43,19 @@ struct Case {
   std::string manifest;  // object manifest
 };
 
+double StageSumS(const StageTimes& t) {
+  return t.physics_s + t.geometry_s + t.render_s + t.noise_s + t.labels_s + t.write_s;
+}
+
 // Milliseconds per view of each per-scene stage in `t` (physics and the scene BVH are per
 // scene, spread over its views).
 void PrintStages(const char* label, const StageTimes& t, double views) {
   const double k = 1e3 / views;
-  const double sum =
-      t.physics_s + t.geometry_s + t.render_s + t.noise_s + t.labels_s + t.write_s + t.preview_s;
   std::printf(
       "  %s ms/view: physics %.1f, scene BVH %.1f, render %.1f, sensor %.1f, labels %.1f, "
       "write %.1f = %.1f\n",
       label, k * t.physics_s, k * t.geometry_s, k * t.render_s, k * t.noise_s, k * t.labels_s,
-      k * t.write_s, k * sum);
-}
-
-double StageSumS(const StageTimes& t) {
-  return t.physics_s + t.geometry_s + t.render_s + t.noise_s + t.labels_s + t.write_s;
+      k * t.write_s, k * StageSumS(t));
 }
 
 // The library index of every object of `scene`, by name.
@@ -118,8 +116,9 @@ int RunCase(const Case& c, int scenes, int jobs, const fs::path& tmp) {
   // The same scenes written at other deflate levels: time on one core and size.
   const std::vector<int> levels = {0, 1, 4, 6};
   std::vector<double> level_s(levels.size(), 0.0), level_bytes(levels.size(), 0.0);
+  const std::vector<int64_t> indices = range.Indices();
   for (int s = 0; s < alone_scenes; ++s) {
-    const int64_t index = range.Indices()[static_cast<size_t>(s)];
+    const int64_t index = indices[static_cast<size_t>(s)];
     const SceneRecord scene = ProcessScene(context, index, &alone);
     const std::string path = (tmp / (c.name + "-alone.h5")).string();
     double w0 = NowS();
