@@ -134,31 +134,6 @@ void RefuseCaptureScene(const SceneRecord& scene, const std::string& path) {
   }
 }
 
-// Library index of every scene object, by name; refuses changed meshes.
-std::vector<int> MatchObjects(const SceneRecord& scene, const AssetLibrary& library,
-                              const std::string& scene_path) {
-  std::map<std::string, int> by_name;
-  for (size_t i = 0; i < library.assets.size(); ++i)
-    by_name[library.assets[i].spec.name] = static_cast<int>(i);
-  std::vector<int> index;
-  for (const SceneObject& object : scene.objects) {
-    const auto it = by_name.find(object.name);
-    if (it == by_name.end()) {
-      throw InputError(scene_path + ": object '" + object.name + "' is not in the manifest " +
-                       library.manifest.path);
-    }
-    const Asset& asset = library.assets[it->second];
-    if (!object.mesh_sha256.empty() && asset.sha256 != object.mesh_sha256) {
-      throw InputError(scene_path + ": the mesh of object '" + object.name + "' (" +
-                       asset.spec.mesh_abspath + ") changed since the scene was made: sha256 " +
-                       asset.sha256 + ", the scene recorded " + object.mesh_sha256 +
-                       "; re-generate the scene or restore the mesh");
-    }
-    index.push_back(it->second);
-  }
-  return index;
-}
-
 // The scene's annotate options with the command line's `annotate.*` overrides on top.
 // A scene config recorded before annotate.labelers existed says `suction: true|false` and
 // `finger: true|false` in its annotate: section (region was always written): the same
@@ -393,7 +368,7 @@ std::vector<SceneJob> PlanScenes(const Options& opt, const std::vector<std::stri
       }
       loaded->meshes = std::make_unique<RaycastAssets>(BuildRaycastAssets(device, loaded->library));
     }
-    job.asset_of_object = MatchObjects(scene, loaded->library, path);
+    job.asset_of_object = MatchSceneObjects(scene.objects, loaded->library, path);
     job.options = OptionsOfScene(scene, path, annotate_sets);
     job.target = in_place ? path : (fs::path(opt.out_dir) / SidecarFileName(job.index)).string();
     work.push_back(std::move(job));

@@ -1,12 +1,11 @@
 // The exporter registry and RunExport (see exporter.h for how to add an exporter).
 #include "formats/registry.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <filesystem>
 
 #include "export/exporter.h"
+#include "formats/atomic_file.h"
 #include "formats/error.h"
 
 namespace fs = std::filesystem;
@@ -73,15 +72,10 @@ ExportSummary RunExport(const std::string& format, const std::string& input,
                      ": already exists; give a new folder (exports never merge into "
                      "old output)");
   }
-  const fs::path target = fs::absolute(out_dir);
-  const fs::path staging = target.parent_path() / ("." + target.filename().string() + ".partial-" +
-                                                   std::to_string(getpid()));
-  fs::create_directories(staging, ec);
-  if (ec) throw WorkError(staging.string() + ": cannot create (" + ec.message() + ")");
+  const std::string staging = CreateStagingFolder(out_dir);
   try {
-    exporter->Run(source, staging.string(), &summary);
-    fs::rename(staging, target, ec);
-    if (ec) throw WorkError(out_dir + ": cannot rename the finished export (" + ec.message() + ")");
+    exporter->Run(source, staging, &summary);
+    CommitStagingFolder(staging, out_dir);
   } catch (...) {
     fs::remove_all(staging, ec);
     throw;

@@ -4,12 +4,14 @@
 #include <atomic>
 #include <cstdio>
 #include <exception>
+#include <map>
 #include <thread>
 
 #include "formats/cli.h"
 #include "formats/error.h"
 #include "formats/image_io.h"
 #include "formats/parallel.h"
+#include "formats/scene.h"
 
 namespace bingrasp {
 
@@ -111,6 +113,30 @@ AssetLibrary LoadAssets(const Manifest& manifest, int jobs, std::vector<std::str
     for (auto& w : warns) warnings->insert(warnings->end(), w.begin(), w.end());
   }
   return library;
+}
+
+std::vector<int> MatchSceneObjects(const std::vector<SceneObject>& objects,
+                                   const AssetLibrary& library, const std::string& scene_path) {
+  std::map<std::string, int> by_name;
+  for (size_t i = 0; i < library.assets.size(); ++i)
+    by_name[library.assets[i].spec.name] = static_cast<int>(i);
+  std::vector<int> index;
+  for (const SceneObject& object : objects) {
+    const auto it = by_name.find(object.name);
+    if (it == by_name.end()) {
+      throw InputError(scene_path + ": object '" + object.name + "' is not in the manifest " +
+                       library.manifest.path);
+    }
+    const Asset& asset = library.assets[it->second];
+    if (!object.mesh_sha256.empty() && asset.sha256 != object.mesh_sha256) {
+      throw InputError(scene_path + ": the mesh of object '" + object.name + "' (" +
+                       asset.spec.mesh_abspath + ") changed since the scene was made: sha256 " +
+                       asset.sha256 + ", the scene recorded " + object.mesh_sha256 +
+                       "; re-generate the scene or restore the mesh");
+    }
+    index.push_back(it->second);
+  }
+  return index;
 }
 
 }  // namespace bingrasp

@@ -49,4 +49,11 @@ AssetLibrary LoadAssets(const Manifest& manifest, int jobs = 0,
                         std::vector<std::string>* warnings = nullptr,
                         const AssetLoadOptions& options = {});
 
+struct SceneObject;
+// The library index of each of a scene's `objects`, matched by name. Throws InputError naming
+// `scene_path` for an object the manifest does not list, or whose mesh file changed (sha256)
+// since the scene was made.
+std::vector<int> MatchSceneObjects(const std::vector<SceneObject>& objects,
+                                   const AssetLibrary& library, const std::string& scene_path);
+
 }  // namespace bingrasp

@@ -61,4 +61,35 @@ void WriteFileAtomic(const std::string& path, const void* data, size_t size) {
   CommitTemporary(tmp, path);
 }
 
+std::string CreateStagingFolder(const std::string& target, std::vector<std::string>* removed) {
+  const fs::path path = fs::absolute(target);
+  std::vector<std::string> gone =
+      RemoveDeadTemporaries(path.parent_path().string(), path.filename().string());
+  if (removed != nullptr) removed->insert(removed->end(), gone.begin(), gone.end());
+  const std::string staging = TemporaryPathFor(path.string());
+  std::error_code ec;
+  if (!fs::create_directory(staging, ec)) {
+    throw WorkError(staging + ": cannot create the staging folder (" +
+                    (ec ? ec.message() : std::string("it exists")) + ")");
+  }
+  return staging;
+}
+
+void CommitStagingFolder(const std::string& staging, const std::string& target) {
+  std::error_code ec;
+  std::string old;
+  if (fs::exists(target, ec)) {
+    old = TemporaryPathFor(fs::absolute(target).string(), ".old");
+    fs::rename(target, old, ec);
+    if (ec) throw WorkError(target + ": cannot move the old folder aside (" + ec.message() + ")");
+  }
+  fs::rename(staging, target, ec);
+  if (ec) {
+    const std::string why = ec.message();
+    if (!old.empty()) fs::rename(old, target, ec);
+    throw WorkError(target + ": cannot rename the finished folder into place (" + why + ")");
+  }
+  if (!old.empty()) fs::remove_all(old, ec);
+}
+
 }  // namespace bingrasp

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <string>
+#include <vector>
 
 namespace bingrasp {
 
@@ -21,5 +22,16 @@ void WriteFileAtomic(const std::string& path, const void* data, size_t size);
 inline void WriteFileAtomic(const std::string& path, const std::string& bytes) {
   WriteFileAtomic(path, bytes.data(), bytes.size());
 }
+
+// Output folders written whole (an export, reproject's image folder): files go into a staging
+// folder "<target>.tmp-<pid>-<n>@<host>" beside `target`, which is renamed onto `target` only
+// once complete. CreateStagingFolder first removes the staging folders of `target` that dead
+// runs of this host left (their paths are appended to `removed`), then creates a new empty one.
+// Throws WorkError naming the folder if it cannot.
+std::string CreateStagingFolder(const std::string& target,
+                                std::vector<std::string>* removed = nullptr);
+// Renames the finished `staging` onto `target`. An existing `target` is moved aside to a
+// temporary name first and removed after, so readers see the old folder or the new one.
+void CommitStagingFolder(const std::string& staging, const std::string& target);
 
 }  // namespace bingrasp

@@ -99,7 +99,8 @@ bool ProcessAlive(long long pid) {
   return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
 }
 
-std::vector<std::string> RemoveDeadTemporaries(const std::string& folder) {
+std::vector<std::string> RemoveDeadTemporaries(const std::string& folder,
+                                               const std::string& target_name) {
   std::vector<std::string> removed;
   const std::string host = HostName();
   std::error_code ec;
@@ -107,7 +108,8 @@ std::vector<std::string> RemoveDeadTemporaries(const std::string& folder) {
     TemporaryName t;
     if (!ParseTemporaryName(entry.path().filename().string(), &t)) continue;
     if (t.host != host || ProcessAlive(t.pid)) continue;
-    if (fs::remove(entry.path(), ec)) removed.push_back(entry.path().string());
+    if (!target_name.empty() && t.target != target_name) continue;
+    if (fs::remove_all(entry.path(), ec) > 0 && !ec) removed.push_back(entry.path().string());
   }
   return removed;
 }

@@ -69,10 +69,12 @@ bool ParseTemporaryName(const std::string& file_name, TemporaryName* out);
 // True if `pid` is a live process on this machine.
 bool ProcessAlive(long long pid);
 
-// Removes the temporaries in `folder` whose writer is dead: made on this host by a process
-// that no longer runs. Temporaries of live runs and of other hosts stay (the caller removes
-// those of a scene it holds the lock of). Returns the removed paths.
-std::vector<std::string> RemoveDeadTemporaries(const std::string& folder);
+// Removes the temporaries (files or staging folders) in `folder` whose writer is dead: made on
+// this host by a process that no longer runs; with `target_name`, only those that would have
+// become that file or folder. Temporaries of live runs and of other hosts stay (the caller
+// removes those of a scene it holds the lock of). Returns the removed paths.
+std::vector<std::string> RemoveDeadTemporaries(const std::string& folder,
+                                               const std::string& target_name = "");
 // Removes every temporary in `folder` that would become a file of scene `scene_stem`
 // ("scene_000042": the .h5 and its previews); the caller holds that scene's lock, so their
 // writers, on any host, are dead. Returns the removed paths.

@@ -182,6 +182,7 @@ TEST(RenderTest, TransparentObjectShowsTheBackgroundColour) {
   EXPECT_NEAR(view.depth_gt.at(320, 240), 0.545, 1e-4);  // the glass top
   const Eigen::Vector3d through = MeanRgb(view, 300, 220, 340, 260);
   const Eigen::Vector3d outside = MeanRgb(view, 10, 10, 40, 40);
+  // The floor is 9x redder than green or blue; 1.5x survives any glass tint and shading.
   EXPECT_GT(through[0], 1.5 * through[1]) << through.transpose();
   EXPECT_GT(through[0], 1.5 * through[2]) << through.transpose();
   EXPECT_GT(through[0], 40) << through.transpose();

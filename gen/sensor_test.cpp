@@ -105,7 +105,7 @@ TEST(SensorTest, D435PlaneNoiseMatchesStereoModel) {
       std::hypot(Param(s, "subpixel_sigma_px"), Param(s, "disparity_step_px") / std::sqrt(12.0));
   EXPECT_NEAR(st.sigma_m, sigma, 0.1 * sigma);
   EXPECT_NEAR(st.mean_error_m, 0.0, 1e-4);
-  EXPECT_GT(st.valid_fraction, 0.999);
+  EXPECT_GT(st.valid_fraction, 0.999);  // as above: nothing here to drop
 }
 
 TEST(SensorTest, KinectPlaneNoiseMatchesNguyen2012) {
@@ -115,7 +115,7 @@ TEST(SensorTest, KinectPlaneNoiseMatchesNguyen2012) {
   const double sigma = 0.0012 + 0.0019 * (0.6 - 0.4) * (0.6 - 0.4);
   EXPECT_NEAR(st.sigma_m, sigma, 0.05 * sigma);
   EXPECT_NEAR(st.mean_error_m, 0.0, 5e-5);
-  EXPECT_GT(st.valid_fraction, 0.999);
+  EXPECT_GT(st.valid_fraction, 0.999);  // as above: nothing here to drop
 }
 
 TEST(SensorTest, L515FlyingPixelsOnlyAtEdges) {

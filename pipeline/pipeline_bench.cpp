@@ -58,20 +58,6 @@ void PrintStages(const char* label, const StageTimes& t, double views) {
       k * t.write_s, k * StageSumS(t));
 }
 
-// The library index of every object of `scene`, by name.
-std::vector<int> AssetsOf(const SceneRecord& scene, const AssetLibrary& library) {
-  std::vector<int> out;
-  for (const SceneObject& o : scene.objects) {
-    int found = -1;
-    for (size_t a = 0; a < library.assets.size(); ++a) {
-      if (library.assets[a].spec.name == o.name) found = static_cast<int>(a);
-    }
-    if (found < 0) throw WorkError("bench: object " + o.name + " not in the manifest");
-    out.push_back(found);
-  }
-  return out;
-}
-
 int RunCase(const Case& c, int scenes, int jobs, const fs::path& tmp) {
   GenCommand command;
   command.objects_path = c.manifest;
@@ -135,7 +121,7 @@ int RunCase(const Case& c, int scenes, int jobs, const fs::path& tmp) {
     // (a) on the same meshes and cameras.
     const std::unique_ptr<SceneGeometry> geometry =
         BuildSceneGeometry(*context.device, context.assets, context.raycast_meshes, scene,
-                           AssetsOf(scene, context.assets));
+                           MatchSceneObjects(scene.objects, context.assets, path));
     const BareEmbree bare(*geometry);
     std::vector<float> depth;
     for (const ViewRecord& view : scene.views) {

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <thread>
 
+#include "formats/atomic_file.h"
 #include "formats/cli.h"
 #include "formats/error.h"
 
@@ -49,17 +50,6 @@ void ReadSummary(const std::string& report_path, BatchCapture* c) {
   c->rejected = s.value("refinement_rejected", 0);
   c->warnings = s.value("warnings", 0);
   c->seconds = j.value("seconds_total", 0.0);
-}
-
-void WriteAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".partial-" + std::to_string(getpid());
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    f << text;
-    f.close();
-    if (!f) throw WorkError(tmp + ": cannot write file");
-  }
-  fs::rename(tmp, path);
 }
 
 }  // namespace
@@ -184,8 +174,8 @@ std::vector<BatchCapture> RunBatch(const BatchOptions& o, std::ostream& table) {
   txt << line;
   j["captures"] = list;
   j["failed"] = failed;
-  WriteAtomically((fs::path(o.out_dir) / "summary.json").string(), j.dump(2) + "\n");
-  WriteAtomically((fs::path(o.out_dir) / "summary.txt").string(), txt.str());
+  WriteFileAtomic((fs::path(o.out_dir) / "summary.json").string(), j.dump(2) + "\n");
+  WriteFileAtomic((fs::path(o.out_dir) / "summary.txt").string(), txt.str());
   table << txt.str();
   return results;
 }

@@ -155,6 +155,8 @@ TEST(Propagate, ExactPosesMatchGroundTruth) {
         100 * a.ignored_share(), static_cast<long long>(a.both_visible),
         static_cast<long long>(a.occluded));
     EXPECT_GT(a.both_visible, 100000);
+    // Measured 99.86-99.93 % correct and 0.01-0.87 % ignored over the five poses (exact
+    // poses and depth; the rest are silhouette pixels that round to the other side).
     EXPECT_GE(a.correct_share(), 0.995) << "azimuth " << tp.azimuth_deg;
     EXPECT_LE(a.ignored_share(), 0.01) << "azimuth " << tp.azimuth_deg;
   }
@@ -259,6 +261,7 @@ TEST(Propagate, CameraRollShiftsAngleBitsByTwo) {
       "shifted by -2 bins\n",
       static_cast<long long>(with_bits), 100.0 * equal_gt / with_bits, 100.0 * shifted / with_bits);
   ASSERT_GT(with_bits, 2000);
+  // Measured 99.57 % and 99.53 % of 11,749 px; the misses sit on bin borders and silhouettes.
   EXPECT_GE(double(equal_gt) / with_bits, 0.99);
   EXPECT_GE(double(shifted) / with_bits, 0.99);
 }
@@ -281,6 +284,8 @@ TEST(Propagate, AnglesInGeneralViewsWithinOneBin) {
   std::printf("general view: %lld px, %.2f %% same bin, %.2f %% within one bin\n",
               static_cast<long long>(n), 100.0 * exact / n, 100.0 * near / n);
   ASSERT_GT(n, 2000);
+  // Measured 98.56 % within one bin (60.3 % the same bin): a general view tilts the approach,
+  // which turns the projected angle by up to one 15-degree bin.
   EXPECT_GE(double(near) / n, 0.98);
 }
 
@@ -321,6 +326,7 @@ TEST(Propagate, MissingDepthIgnoredOrSplatted) {
   for (uint8_t f : b.fate.data) splatted += f == static_cast<uint8_t>(PixelFate::kSplatted);
   EXPECT_EQ(b.stats.splatted, splatted);
   EXPECT_GE(splatted, filled);
+  // Measured 87.6 % of the hole filled, 98.82 % of it correct (wrong only at label borders).
   EXPECT_GE(double(filled) / hole, 0.7);
   EXPECT_GE(double(correct) / filled, 0.98);
 }
@@ -387,6 +393,8 @@ TEST(Propagate, IcpRestoresAgreementUnderPoseNoise) {
         100.0 * after.stats.agreed / after.stats.compared, icp.correction_m * 1000,
         icp.correction_deg, icp.accepted ? "accepted" : icp.message.c_str());
     EXPECT_TRUE(icp.accepted) << icp.message;
+    // Measured 99.90-99.93 % correct after ICP over the three poses (99.86 % or more with
+    // the exact pose, the ExactPosesMatchGroundTruth figures).
     EXPECT_GE(a1.correct_share(), 0.99);
     EXPECT_LE(a1.ignored_share(), 0.02);
     improved += a1.correct_share() > a0.correct_share();
@@ -405,7 +413,7 @@ TEST(Propagate, IcpRejectsCorrectionsBeyondTheBound) {
   const IcpResult r = RefinePose(View(l), View(t), given, tight);
   EXPECT_TRUE(r.converged);
   EXPECT_FALSE(r.accepted);
-  EXPECT_GT(r.correction_m, 0.005);
+  EXPECT_GT(r.correction_m, 0.005);  // the offset applied is 7.8 mm, not the 2 mm bound
   EXPECT_FALSE(r.message.empty());
   EXPECT_EQ(r.labelled_from_target, given);
 }

@@ -324,29 +324,6 @@ void CheckWritableFile(const std::string& path, const std::string& what) {
   }
 }
 
-std::vector<std::string> RemoveStaleStaging(const std::string& out_dir) {
-  std::vector<std::string> removed;
-  const fs::path out(out_dir);
-  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
-  const std::string prefix = "." + out.filename().string() + ".partial-";
-  std::error_code ec;
-  if (!fs::is_directory(parent, ec)) return removed;
-  for (const auto& e : fs::directory_iterator(parent, ec)) {
-    const std::string n = e.path().filename().string();
-    if (n.rfind(prefix, 0) != 0) continue;
-    std::string pid_text = n.substr(prefix.size());
-    if (pid_text.size() > 4 && pid_text.compare(pid_text.size() - 4, 4, ".old") == 0)
-      pid_text.resize(pid_text.size() - 4);
-    if (pid_text.empty() || pid_text.find_first_not_of("0123456789") != std::string::npos) continue;
-    const long pid = std::strtol(pid_text.c_str(), nullptr, 10);
-    if (pid == getpid() || pid <= 0) continue;
-    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // still running
-    fs::remove_all(e.path(), ec);
-    if (!ec) removed.push_back(e.path().string());
-  }
-  return removed;
-}
-
 static const char* RefineName(RefineMode m) {
   return m == RefineMode::kNone ? "none" : m == RefineMode::kPairwise ? "pairwise" : "global";
 }
@@ -405,15 +382,10 @@ std::string PrepareOutputs(const ReprojectOptions& o, std::vector<std::string>* 
   if (!fs::is_directory(parent, ec)) {
     throw InputError(parent.string() + ": parent folder of --out does not exist");
   }
-  for (const std::string& r : RemoveStaleStaging(o.out_dir)) {
+  std::vector<std::string> removed;
+  const std::string staging = CreateStagingFolder(o.out_dir, &removed);
+  for (const std::string& r : removed) {
     warnings->push_back("removed " + r + " left by a run that was killed");
-  }
-  const std::string staging =
-      (parent / ("." + out.filename().string() + ".partial-" + std::to_string(getpid()))).string();
-  fs::remove_all(staging, ec);
-  if (!fs::create_directory(staging, ec)) {
-    throw InputError(parent.string() + ": cannot create the staging folder " + staging + " (" +
-                     ec.message() + ")");
   }
   return staging;
 }
@@ -659,17 +631,7 @@ void CommitOutputs(const ReprojectOptions& options, const std::string& staging,
     WriteScene(options.hdf5_path, scene);
   }
   if (!options.report_path.empty()) WriteFileAtomic(options.report_path, json);
-  if (options.write_images) {
-    const fs::path out(options.out_dir);
-    if (fs::exists(out)) {
-      const std::string old = staging + ".old";
-      fs::rename(out, old);
-      fs::rename(staging, out);
-      fs::remove_all(old);
-    } else {
-      fs::rename(staging, out);
-    }
-  }
+  if (options.write_images) CommitStagingFolder(staging, options.out_dir);
 }
 
 }  // namespace

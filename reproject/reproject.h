@@ -91,10 +91,6 @@ void PrintReportTable(const ReprojectReport& report, std::ostream& out);
 // by creating and removing a probe file; throws InputError naming `what` and the path.
 void CheckWritableFile(const std::string& path, const std::string& what);
 
-// Removes `.NAME.partial-PID` (and `.old`) siblings of `out_dir` left by killed runs (their
-// PID no longer alive). Returns the paths removed.
-std::vector<std::string> RemoveStaleStaging(const std::string& out_dir);
-
 // Camera distance used to pick the nearest labelled view: |t_a - t_b| + 0.5 m x angle (rad).
 double ViewDistance(const Eigen::Matrix4d& world_from_a, const Eigen::Matrix4d& world_from_b);
 

@@ -85,26 +85,34 @@ void DumpCloud(const std::string& path, const IcpCloud& c) {
   }
 }
 
-int Run(int argc, char** argv) {
+struct BenchArgs {
   std::string dir = "../shared/data/captures/7scenes-chess-16", dump;
   int jobs = 2, repeats = 3;
   bool tool_only = false;
+};
+
+BenchArgs ParseArgs(int argc, char** argv) {
+  BenchArgs a;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--jobs") && i + 1 < argc) {
-      jobs = std::max(1, std::atoi(argv[++i]));
+      a.jobs = std::max(1, std::atoi(argv[++i]));
     } else if (!std::strcmp(argv[i], "--tool-only")) {
-      tool_only = true;
+      a.tool_only = true;
     } else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) {
-      repeats = std::max(1, std::atoi(argv[++i]));
+      a.repeats = std::max(1, std::atoi(argv[++i]));
     } else if (!std::strcmp(argv[i], "--dump-clouds") && i + 1 < argc) {
-      dump = argv[++i];
+      a.dump = argv[++i];
     } else {
-      dir = argv[i];
+      a.dir = argv[i];
     }
   }
+  return a;
+}
+
+// The capture's frames, or 16 views of the analytic scene when `dir` is missing.
+std::vector<Frame> LoadFrames(const std::string& dir) {
   std::vector<Frame> frames;
-  const bool real = fs::exists(dir);
-  if (real) {
+  if (fs::exists(dir)) {
     const CaptureDescription c = DescribeCapture(dir);
     for (const CaptureFrame& f : ListCaptureFrames(c)) {
       RgbdImages im = LoadFrameImages(f, c);
@@ -112,49 +120,131 @@ int Run(int argc, char** argv) {
     }
     std::printf("capture: %s (%zu frames, %dx%d); load average %s\n", dir.c_str(), frames.size(),
                 frames[0].intrinsics.width, frames[0].intrinsics.height, LoadAverage().c_str());
-  } else {
-    std::printf("capture: %s missing; analytic scene, 16 views at 640x480\n", dir.c_str());
-    const SyntheticScene scene = SyntheticScene::Default();
-    for (int i = 0; i < 16; ++i) {
-      const double a = (i - 8) * 4.0 * 3.14159265358979 / 180;
-      const Eigen::Vector3d eye(0.7 * 0.57 * std::sin(a), -0.7 * 0.57 * std::cos(a), 0.7 * 0.82);
-      SyntheticView v =
-          RenderSyntheticView(scene, SyntheticIntrinsics(), LookAt(eye, {0, 0.02, 0.03}));
-      frames.push_back(
-          {"view" + std::to_string(i), v.intrinsics, std::move(v.depth_m), v.world_from_cam});
+    return frames;
+  }
+  std::printf("capture: %s missing; analytic scene, 16 views at 640x480\n", dir.c_str());
+  const SyntheticScene scene = SyntheticScene::Default();
+  for (int i = 0; i < 16; ++i) {
+    const double a = (i - 8) * 4.0 * 3.14159265358979 / 180;
+    const Eigen::Vector3d eye(0.7 * 0.57 * std::sin(a), -0.7 * 0.57 * std::cos(a), 0.7 * 0.82);
+    SyntheticView v =
+        RenderSyntheticView(scene, SyntheticIntrinsics(), LookAt(eye, {0, 0.02, 0.03}));
+    frames.push_back(
+        {"view" + std::to_string(i), v.intrinsics, std::move(v.depth_m), v.world_from_cam});
+  }
+  return frames;
+}
+
+// Points ICP sees: all valid pixels, and the same depth with every 3rd row and every 4th
+// column missing (a structured-light pattern), per level.
+void PrintIcpPoints(const Frame& l, const IcpCloud& lc, const IcpOptions& icp) {
+  Raster<float> holes = l.depth;
+  for (int v = 0; v < holes.height; ++v) {
+    for (int u = 0; u < holes.width; ++u) {
+      if (v % 3 == 0 || u % 4 == 0) holes.at(u, v) = 0;
     }
   }
+  const IcpCloud hc(DepthView{l.intrinsics, &holes}, icp);
+  std::printf("ICP points of %s (valid pixels -> points per level, voxel):\n", l.name.c_str());
+  for (const IcpCloud* c : {&lc, &hc}) {
+    std::printf("  %-28s %7d px:", c == &lc ? "as captured" : "rows%3, cols%4 missing",
+                c->valid_pixels());
+    for (size_t k = 0; k < c->levels(); ++k)
+      std::printf("  %6d @ %.1f mm", c->points(k), 1000 * c->voxel_m(k));
+    std::printf("\n");
+  }
+  const IcpResult self = RefinePose(lc, hc, Eigen::Matrix4d::Identity(), icp);
+  std::printf("  holes vs full, identity start: correction %.2f mm %.3f deg, rms %.2f mm\n",
+              1000 * self.correction_m, self.correction_deg, 1000 * self.rms_m);
+}
+
+enum { kVoxel, kOutlier, kNormal, kIcp, kCheck, kProp, kStages };
+// One target frame: the best of `repeats` runs per stage, this code and the baseline.
+struct FrameTimes {
+  double best[kStages], base[kStages];
+  IcpResult r, rb;
+  double before = 0, after = 0;
+  std::unique_ptr<IcpCloud> cloud;
+};
+
+FrameTimes TimeFrame(const DepthView& lv, const IcpCloud& lc, const IcpCloud& base_lc,
+                     const LabelSet& labels, const DepthView& tv, const Eigen::Matrix4d& given,
+                     const IcpOptions& icp, const IcpOptions& base_icp, int repeats) {
+  FrameTimes f;
+  std::fill(f.best, f.best + kStages, 1e300);
+  std::fill(f.base, f.base + kStages, 1e300);
+  for (int rep = 0; rep < repeats; ++rep) {
+    f.cloud = std::make_unique<IcpCloud>(tv, icp);
+    const IcpCloud::BuildTimes bt = f.cloud->build_times();
+    double t = CpuMs();
+    f.r = RefinePose(lc, *f.cloud, given, icp);
+    const double t_icp = CpuMs() - t;
+    t = CpuMs();
+    f.before = CountDepthAgreement(lv, tv, given, {}).share();
+    f.after = CountDepthAgreement(lv, tv, f.r.refined, {}).share();
+    const double t_check = CpuMs() - t;
+    t = CpuMs();
+    const PropagationResult res = PropagateLabels(
+        lv, labels, tv, f.after > f.before && f.r.accepted ? f.r.refined : given, {});
+    const double t_prop = CpuMs() - t;
+    if (res.stats.pixels == 0) std::printf("?");
+    const double now[kStages] = {bt.voxel_ms, bt.outlier_ms, bt.normal_ms, t_icp, t_check, t_prop};
+    for (int k = 0; k < kStages; ++k) f.best[k] = std::min(f.best[k], now[k]);
+    // Baseline: the same stages with the exhaustive search and the old acceptance check.
+    t = CpuMs();
+    const IcpCloud btc(tv, base_icp);
+    const double b_cloud = CpuMs() - t;
+    t = CpuMs();
+    f.rb = RefinePose(base_lc, btc, given, base_icp);
+    const double b_icp = CpuMs() - t;
+    t = CpuMs();
+    const double b_before = Agree(lv, tv, given), b_after = Agree(lv, tv, f.rb.refined);
+    const double b_check = CpuMs() - t;
+    if (b_before != f.before) std::printf("!");  // the two checks must agree exactly
+    (void)b_after;
+    f.base[kVoxel] = std::min(f.base[kVoxel], b_cloud);
+    f.base[kIcp] = std::min(f.base[kIcp], b_icp);
+    f.base[kCheck] = std::min(f.base[kCheck], b_check);
+  }
+  return f;
+}
+
+void PrintStageSummary(const double* sum, const double* base, double nt, double pose_diff_m,
+                       double pose_diff_deg) {
+  const double cloud = sum[kVoxel] + sum[kOutlier] + sum[kNormal];
+  const double total = cloud + sum[kIcp] + sum[kCheck] + sum[kProp];
+  const double base_total = base[kVoxel] + base[kIcp] + base[kCheck] + sum[kProp];
+  std::printf("\nmean CPU ms per target frame, one thread     this  baseline  ratio\n");
+  auto row = [&](const char* name, double ours, double b) {
+    if (b > 0)
+      std::printf("  %-40s %7.1f %9.1f %5.2fx\n", name, ours / nt, b / nt, b / ours);
+    else
+      std::printf("  %-40s %7.1f %9s\n", name, ours / nt, "-");
+  };
+  row("cloud (voxel centroids+outliers+normals)", cloud, base[kVoxel]);
+  row("  voxel centroids of all valid pixels", sum[kVoxel], 0);
+  row("  statistical outlier removal", sum[kOutlier], 0);
+  row("  normals (PCL plane fit) + search grids", sum[kNormal], 0);
+  row("ICP (coarse to fine)", sum[kIcp], base[kIcp]);
+  row("accept check (agreement before + after)", sum[kCheck], base[kCheck]);
+  row("propagation", sum[kProp], 0);
+  row("sum", total, base_total);
+  std::printf("  (target: <= 150 ms per frame on 2 threads, i.e. <= 300 ms CPU)\n");
+  std::printf("  refined pose, this vs baseline search: at most %.3f mm, %.4f deg apart\n",
+              1000 * pose_diff_m, pose_diff_deg);
+}
+
+// Every target frame against frames[0], one thread; prints the per-frame table and the
+// per-stage summary, and with `dump` writes the clouds and poses for scripts/bench-open3d.py.
+void RunStages(const std::vector<Frame>& frames, const BenchArgs& args, const LabelSet& labels) {
   IcpOptions icp;
   IcpOptions base_icp = icp;  // the baseline: every neighbour search scans all 27 cells
   base_icp.exhaustive_search = true;
   const Frame& l = frames[0];
   const DepthView lv{l.intrinsics, &l.depth};
-  LabelSet labels;
-  labels.suction = Raster<uint8_t>(l.intrinsics.width, l.intrinsics.height, 1, 1);
-  labels.finger = Raster<uint8_t>(l.intrinsics.width, l.intrinsics.height, 1, 2);
   const IcpCloud lc(lv, icp), base_lc(lv, base_icp);
-  {
-    // Points ICP sees: all valid pixels, and the same depth with every 3rd row and every 4th
-    // column missing (a structured-light pattern), per level.
-    Raster<float> holes = l.depth;
-    for (int v = 0; v < holes.height; ++v) {
-      for (int u = 0; u < holes.width; ++u) {
-        if (v % 3 == 0 || u % 4 == 0) holes.at(u, v) = 0;
-      }
-    }
-    const IcpCloud hc(DepthView{l.intrinsics, &holes}, icp);
-    std::printf("ICP points of %s (valid pixels -> points per level, voxel):\n", l.name.c_str());
-    for (const IcpCloud* c : {&lc, &hc}) {
-      std::printf("  %-28s %7d px:", c == &lc ? "as captured" : "rows%3, cols%4 missing",
-                  c->valid_pixels());
-      for (size_t k = 0; k < c->levels(); ++k)
-        std::printf("  %6d @ %.1f mm", c->points(k), 1000 * c->voxel_m(k));
-      std::printf("\n");
-    }
-    const IcpResult self = RefinePose(lc, hc, Eigen::Matrix4d::Identity(), icp);
-    std::printf("  holes vs full, identity start: correction %.2f mm %.3f deg, rms %.2f mm\n",
-                1000 * self.correction_m, self.correction_deg, 1000 * self.rms_m);
-  }
+  PrintIcpPoints(l, lc, icp);
+  const std::string& dump = args.dump;
   if (!dump.empty()) fs::create_directories(dump);
   if (!dump.empty()) DumpCloud(dump + "/" + l.name + ".xyzn", lc);
   std::ofstream poses;
@@ -164,72 +254,33 @@ int Run(int argc, char** argv) {
       "\none thread, CPU ms per target frame, best of %d runs (labelled %s; its cloud prepared "
       "once); baseline in the same process: neighbour searches over all 27 cells, acceptance by "
       "the full PropagateLabels\n",
-      repeats, l.name.c_str());
+      args.repeats, l.name.c_str());
   std::printf("%-13s %6s %6s %6s %6s %6s %6s | %6s %6s %6s | %6s %6s %5s %5s %5s %11s\n", "frame",
               "voxel", "outlr", "normal", "icp", "check", "prop", "b.cld", "b.icp", "b.chk",
               "points", "used", "rms", "c_mm", "c_deg", "agree");
   // Per stage: sum over frames of the best run, this code and the baseline.
-  enum { kVoxel, kOutlier, kNormal, kIcp, kCheck, kProp, kStages };
   double sum[kStages] = {}, base[kStages] = {};
   double worst_pose_diff_m = 0, worst_pose_diff_deg = 0;
-  for (size_t i = 1; i < (tool_only ? 1 : frames.size()); ++i) {
+  for (size_t i = 1; i < frames.size(); ++i) {
     const DepthView tv{frames[i].intrinsics, &frames[i].depth};
     const Eigen::Matrix4d given = InverseRigid(l.world_from_cam) * frames[i].world_from_cam;
-    double best[kStages], best_base[kStages];
-    std::fill(best, best + kStages, 1e300);
-    std::fill(best_base, best_base + kStages, 1e300);
-    IcpResult r, rb;
-    double before = 0, after = 0;
-    std::unique_ptr<IcpCloud> tc;
-    for (int rep = 0; rep < repeats; ++rep) {
-      tc = std::make_unique<IcpCloud>(tv, icp);
-      const IcpCloud::BuildTimes bt = tc->build_times();
-      double t = CpuMs();
-      r = RefinePose(lc, *tc, given, icp);
-      const double t_icp = CpuMs() - t;
-      t = CpuMs();
-      before = CountDepthAgreement(lv, tv, given, {}).share();
-      after = CountDepthAgreement(lv, tv, r.refined, {}).share();
-      const double t_check = CpuMs() - t;
-      t = CpuMs();
-      const PropagationResult res =
-          PropagateLabels(lv, labels, tv, after > before && r.accepted ? r.refined : given, {});
-      const double t_prop = CpuMs() - t;
-      if (res.stats.pixels == 0) std::printf("?");
-      const double now[kStages] = {bt.voxel_ms, bt.outlier_ms, bt.normal_ms,
-                                   t_icp,       t_check,       t_prop};
-      for (int k = 0; k < kStages; ++k) best[k] = std::min(best[k], now[k]);
-      // Baseline: the same stages with the exhaustive search and the old acceptance check.
-      t = CpuMs();
-      const IcpCloud btc(tv, base_icp);
-      const double b_cloud = CpuMs() - t;
-      t = CpuMs();
-      rb = RefinePose(base_lc, btc, given, base_icp);
-      const double b_icp = CpuMs() - t;
-      t = CpuMs();
-      const double b_before = Agree(lv, tv, given), b_after = Agree(lv, tv, rb.refined);
-      const double b_check = CpuMs() - t;
-      if (b_before != before) std::printf("!");  // the two checks must agree exactly
-      (void)b_after;
-      best_base[kVoxel] = std::min(best_base[kVoxel], b_cloud);
-      best_base[kIcp] = std::min(best_base[kIcp], b_icp);
-      best_base[kCheck] = std::min(best_base[kCheck], b_check);
-    }
-    const Eigen::Matrix4d diff = InverseRigid(rb.refined) * r.refined;
+    const FrameTimes f = TimeFrame(lv, lc, base_lc, labels, tv, given, icp, base_icp, args.repeats);
+    const IcpResult& r = f.r;
+    const Eigen::Matrix4d diff = InverseRigid(f.rb.refined) * r.refined;
     worst_pose_diff_m = std::max(worst_pose_diff_m, diff.topRightCorner<3, 1>().norm());
     worst_pose_diff_deg = std::max(worst_pose_diff_deg, RotationDeg(diff));
-    for (int k = 0; k < kStages; ++k) sum[k] += best[k];
-    for (int k : {kVoxel, kIcp, kCheck}) base[k] += best_base[k];
+    for (int k = 0; k < kStages; ++k) sum[k] += f.best[k];
+    for (int k : {kVoxel, kIcp, kCheck}) base[k] += f.base[k];
     std::printf(
         "%-13s %6.1f %6.1f %6.1f %6.1f %6.1f %6.1f | %6.1f %6.1f %6.1f | %6d %6d %5.2f %5.1f "
         "%5.2f %4.1f->%4.1f%%\n",
-        frames[i].name.c_str(), best[kVoxel], best[kOutlier], best[kNormal], best[kIcp],
-        best[kCheck], best[kProp], best_base[kVoxel], best_base[kIcp], best_base[kCheck], r.points,
-        r.points_used, 1000 * r.rms_m, 1000 * r.correction_m, r.correction_deg, 100 * before,
-        100 * after);
+        frames[i].name.c_str(), f.best[kVoxel], f.best[kOutlier], f.best[kNormal], f.best[kIcp],
+        f.best[kCheck], f.best[kProp], f.base[kVoxel], f.base[kIcp], f.base[kCheck], r.points,
+        r.points_used, 1000 * r.rms_m, 1000 * r.correction_m, r.correction_deg, 100 * f.before,
+        100 * f.after);
     if (!dump.empty()) {
-      DumpCloud(dump + "/" + frames[i].name + ".xyzn", *tc);
-      poses << l.name << ' ' << frames[i].name << ' ' << best[kIcp] << ' '
+      DumpCloud(dump + "/" + frames[i].name + ".xyzn", *f.cloud);
+      poses << l.name << ' ' << frames[i].name << ' ' << f.best[kIcp] << ' '
             << lc.voxel_m(lc.levels() - 1) << ' ' << r.correction_m << ' ' << r.correction_deg
             << ' ' << r.rms_m;
       for (int k = 0; k < 16; ++k) poses << ' ' << given(k / 4, k % 4);
@@ -237,76 +288,66 @@ int Run(int argc, char** argv) {
       poses << '\n';
     }
   }
-  const double nt = double(frames.size() - 1);
-  if (!tool_only) {
-    const double cloud = sum[kVoxel] + sum[kOutlier] + sum[kNormal];
-    const double total = cloud + sum[kIcp] + sum[kCheck] + sum[kProp];
-    const double base_total = base[kVoxel] + base[kIcp] + base[kCheck] + sum[kProp];
-    std::printf("\nmean CPU ms per target frame, one thread     this  baseline  ratio\n");
-    auto row = [&](const char* name, double ours, double b) {
-      if (b > 0)
-        std::printf("  %-40s %7.1f %9.1f %5.2fx\n", name, ours / nt, b / nt, b / ours);
-      else
-        std::printf("  %-40s %7.1f %9s\n", name, ours / nt, "-");
-    };
-    row("cloud (voxel centroids+outliers+normals)", cloud, base[kVoxel]);
-    row("  voxel centroids of all valid pixels", sum[kVoxel], 0);
-    row("  statistical outlier removal", sum[kOutlier], 0);
-    row("  normals (PCL plane fit) + search grids", sum[kNormal], 0);
-    row("ICP (coarse to fine)", sum[kIcp], base[kIcp]);
-    row("accept check (agreement before + after)", sum[kCheck], base[kCheck]);
-    row("propagation", sum[kProp], 0);
-    row("sum", total, base_total);
-    std::printf("  (target: <= 150 ms per frame on 2 threads, i.e. <= 300 ms CPU)\n");
-    std::printf("  refined pose, this vs baseline search: at most %.3f mm, %.4f deg apart\n",
-                1000 * worst_pose_diff_m, worst_pose_diff_deg);
-  }
+  PrintStageSummary(sum, base, double(frames.size() - 1), worst_pose_diff_m, worst_pose_diff_deg);
+}
 
-  // The whole tool (decode, clouds, refinement, propagation; no image writing) on `jobs`
-  // threads, wall time; global refinement with the baseline search too.
-  if (real) {
-    const std::string tmp =
-        (fs::temp_directory_path() / ("bingrasp_bench_reproject_" + std::to_string(::getpid())))
-            .string();
-    fs::create_directories(tmp);
-    WriteRawLabelPng(tmp + "/suction.png", labels.suction);
-    auto run = [&](RefineMode mode, bool baseline, double* refine_s, double* cpu_s) {
-      ReprojectOptions o;
-      o.capture_dir = dir;
-      o.label_specs = {tmp + "/suction.png"};
-      o.labelled_frame = l.name;
-      o.write_images = false;
-      o.refine = mode;
-      o.jobs = jobs;
-      o.icp_options.exhaustive_search = baseline;
-      const double w0 = NowMs(), c0 = ProcessCpuMs();
-      const ReprojectReport r = RunReproject(o);
-      *refine_s = r.seconds_refine;
-      *cpu_s = (ProcessCpuMs() - c0) / 1000;
-      return (NowMs() - w0) / 1000;
-    };
-    std::printf("\nthe tool, %d threads, wall (load average %s):\n", jobs, LoadAverage().c_str());
-    double none_refine = 0, none_cpu = 0;
-    const double none = run(RefineMode::kNone, false, &none_refine, &none_cpu);
-    std::printf("  refine none    : %5.0f ms per target frame (%.2f s total, %.2f s CPU)\n",
-                1000 * none / nt, none, none_cpu);
-    for (RefineMode mode : {RefineMode::kPairwise, RefineMode::kGlobal}) {
-      double refine_s = 0, cpu = 0, base_refine_s = 0, base_cpu = 0;
-      const double w = run(mode, false, &refine_s, &cpu);
-      const double wb = run(mode, true, &base_refine_s, &base_cpu);
-      std::printf(
-          "  refine %-8s: %5.0f ms per target frame, %.2f s total (refinement %.2f s); beyond "
-          "refine none (clouds + refinement): %.2f s wall, %.2f s CPU\n"
-          "                   baseline search: %.2f s total (refinement %.2f s); beyond refine "
-          "none %.2f s wall, %.2f s CPU; ratio %.2fx wall, %.2fx CPU\n",
-          mode == RefineMode::kGlobal ? "global" : "pairwise", 1000 * w / nt, w, refine_s, w - none,
-          cpu - none_cpu, wb, base_refine_s, wb - none, base_cpu - none_cpu,
-          (wb - none) / std::max(1e-9, w - none),
-          (base_cpu - none_cpu) / std::max(1e-9, cpu - none_cpu));
-    }
-    std::printf("  (target: global refinement of 16 frames <= 3 s)\n");
-    fs::remove_all(tmp);
+// The whole tool (decode, clouds, refinement, propagation; no image writing) on `jobs`
+// threads, wall time; pairwise and global refinement with the baseline search too.
+void RunTool(const std::vector<Frame>& frames, const BenchArgs& args, const LabelSet& labels) {
+  const double nt = double(frames.size() - 1);
+  const std::string tmp =
+      (fs::temp_directory_path() / ("bingrasp_bench_reproject_" + std::to_string(::getpid())))
+          .string();
+  fs::create_directories(tmp);
+  WriteRawLabelPng(tmp + "/suction.png", labels.suction);
+  auto run = [&](RefineMode mode, bool baseline, double* refine_s, double* cpu_s) {
+    ReprojectOptions o;
+    o.capture_dir = args.dir;
+    o.label_specs = {tmp + "/suction.png"};
+    o.labelled_frame = frames[0].name;
+    o.write_images = false;
+    o.refine = mode;
+    o.jobs = args.jobs;
+    o.icp_options.exhaustive_search = baseline;
+    const double w0 = NowMs(), c0 = ProcessCpuMs();
+    const ReprojectReport r = RunReproject(o);
+    *refine_s = r.seconds_refine;
+    *cpu_s = (ProcessCpuMs() - c0) / 1000;
+    return (NowMs() - w0) / 1000;
+  };
+  std::printf("\nthe tool, %d threads, wall (load average %s):\n", args.jobs,
+              LoadAverage().c_str());
+  double none_refine = 0, none_cpu = 0;
+  const double none = run(RefineMode::kNone, false, &none_refine, &none_cpu);
+  std::printf("  refine none    : %5.0f ms per target frame (%.2f s total, %.2f s CPU)\n",
+              1000 * none / nt, none, none_cpu);
+  for (RefineMode mode : {RefineMode::kPairwise, RefineMode::kGlobal}) {
+    double refine_s = 0, cpu = 0, base_refine_s = 0, base_cpu = 0;
+    const double w = run(mode, false, &refine_s, &cpu);
+    const double wb = run(mode, true, &base_refine_s, &base_cpu);
+    std::printf(
+        "  refine %-8s: %5.0f ms per target frame, %.2f s total (refinement %.2f s); beyond "
+        "refine none (clouds + refinement): %.2f s wall, %.2f s CPU\n"
+        "                   baseline search: %.2f s total (refinement %.2f s); beyond refine "
+        "none %.2f s wall, %.2f s CPU; ratio %.2fx wall, %.2fx CPU\n",
+        mode == RefineMode::kGlobal ? "global" : "pairwise", 1000 * w / nt, w, refine_s, w - none,
+        cpu - none_cpu, wb, base_refine_s, wb - none, base_cpu - none_cpu,
+        (wb - none) / std::max(1e-9, w - none),
+        (base_cpu - none_cpu) / std::max(1e-9, cpu - none_cpu));
   }
+  std::printf("  (target: global refinement of 16 frames <= 3 s)\n");
+  fs::remove_all(tmp);
+}
+
+int Run(int argc, char** argv) {
+  const BenchArgs args = ParseArgs(argc, argv);
+  const std::vector<Frame> frames = LoadFrames(args.dir);
+  const Frame& l = frames[0];
+  LabelSet labels;
+  labels.suction = Raster<uint8_t>(l.intrinsics.width, l.intrinsics.height, 1, 1);
+  labels.finger = Raster<uint8_t>(l.intrinsics.width, l.intrinsics.height, 1, 2);
+  if (!args.tool_only) RunStages(frames, args, labels);
+  if (fs::exists(args.dir)) RunTool(frames, args, labels);
   std::printf("load average at the end: %s\n", LoadAverage().c_str());
   return 0;
 }

@@ -3,7 +3,7 @@
 # $tmp (removed at exit; TEST_NAME names it) and ends with `finish`:
 #   expect_exit CODE NAME CMD...  runs CMD, stdout+stderr into $out; passes if it exits CODE
 #   expect_in TEXT NAME / expect_not_in TEXT NAME   on the last command's output
-#   expect_no_temporaries DIR NAME  no *.tmp-* / *.partial* file left under DIR
+#   expect_no_temporaries DIR NAME  no *.tmp-* file or staging folder left under DIR
 #   python_h5py NAME              true if /usr/bin/python3 has h5py and numpy (see below)
 #   finish                        prints the tally; exit status 0 only if nothing failed
 passed=0
@@ -25,7 +25,7 @@ expect_in() { if grep -qF -- "$1" <<<"$out"; then pass "$2"; else fail "$2: outp
 expect_not_in() { if grep -qF -- "$1" <<<"$out"; then fail "$2: output has '$1'" "$out"; else pass "$2"; fi; }
 expect_no_temporaries() {
   local left
-  left=$(find "$1" -name '*.tmp-*' -o -name '*.partial*' | head -5)
+  left=$(find "$1" -name '*.tmp-*' | head -5)
   if [ -z "$left" ]; then pass "$2"; else fail "$2: temporary files left" "$left"; fi
 }
 
