@@ -31,8 +31,9 @@ void AnnotateOptions::Declare(OptionTable* t) {
   t->Add("stride", &stride, "label every stride-th pixel (1 = all); others copy their block's")
       .Range(1, 64);
   t->Add("refine_step", &refine_step,
-         "with stride 1: evaluate every refine_step-th pixel, then exactly where cell corners "
-         "disagree (1 = every pixel exactly)")
+         "with stride 1: evaluate every refine_step-th pixel, then exactly wherever the "
+         "lattice around a cell disagrees or failed the seal or by collision (1 = every pixel "
+         "exactly)")
       .Range(1, 16);
   t->AddEnum("approach", &approach,
              {{"camera_axis", ApproachReference::kCameraAxis},

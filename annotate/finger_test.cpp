@@ -240,14 +240,26 @@ TEST(FingerLabels, BoxRotatedBy30DegreesInTheImageShiftsItsBinsByTwo) {
 }
 
 TEST(FingerLabels, GripThatCannotHoldTheWeightFails) {
-  // 2 mu F = 2 * 0.5 * 40 N = 40 N < 10 kg * 9.81 m/s^2.
-  TestScene scene;
-  scene.Add("heavy", MakeBox(Eigen::Vector3d(0.04, 0.12, 0.05), Eigen::Vector3d(0, 0, 0.025)), 10.0,
-            Eigen::Matrix4d::Identity());
-  const Labelled l = Label(scene.Build(), ViewAbove(0.0, 0.0));
-  int total = 0;
-  EXPECT_EQ(CountInstance(l, 1, "finger", kLabelFailure, &total), total);
-  EXPECT_GT(total, 100);
+  // Two identical boxes side by side (4 cm across: graspable across their short side); only
+  // the mass differs. The grip holds 2 mu F = 2 * 0.5 * 40 N = 40 N, i.e. 4.077 kg at
+  // g = 9.81 m/s^2: 4.0 kg is held, 4.2 kg is not, so the weight check alone decides.
+  const GripperModel gripper;
+  const double limit_kg = 2 * gripper.finger.friction * gripper.finger.grip_force_n / 9.81;
+  ASSERT_NEAR(limit_kg, 4.077, 1e-3);
+  for (double heavy_kg : {4.2, 10.0}) {
+    SCOPED_TRACE(heavy_kg);
+    TestScene scene;
+    const Eigen::Vector3d size(0.04, 0.12, 0.05), centre(0, 0, 0.025);
+    scene.Add("light", MakeBox(size, centre), 4.0, Translation(-0.05, 0, 0));
+    scene.Add("heavy", MakeBox(size, centre), heavy_kg, Translation(0.05, 0, 0));
+    const Labelled l = Label(scene.Build(), ViewAbove(0.0, 0.0));
+    int light_total = 0, heavy_total = 0;
+    const int light_ok = CountInstance(l, 1, "finger", kLabelSuccess, &light_total);
+    EXPECT_GT(light_ok, 100) << "the 4.0 kg box is graspable";
+    EXPECT_EQ(CountInstance(l, 2, "finger", kLabelFailure, &heavy_total), heavy_total);
+    // The same box seen the same way, up to a silhouette pixel of the half-pixel image grid.
+    EXPECT_NEAR(heavy_total, light_total, 2);
+  }
 }
 
 TEST(FingerLabels, TallNeighbourInsideTheJawsBlocksALowOneDoesNot) {

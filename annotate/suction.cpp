@@ -353,9 +353,15 @@ void LabelSuction(const SceneGeometry& geometry, const GripperModel& gripper,
       wrench.at(u, v) = wrench.at(su, sv);
     });
   } else {
-    // Refinement: a pixel inside a lattice cell whose four corners see the same object with
-    // the same label and mode takes that label and bilinear scores; any other pixel is
-    // evaluated exactly. Reads lattice pixels only, so rows are independent.
+    // Refinement: a pixel inside a lattice cell takes its corners' label and bilinear scores
+    // when the four corners see the same object, and they and the lattice points of the
+    // eight neighbouring cells that see it agree in label, mode and verdict; any other pixel
+    // is evaluated exactly. Cells whose corners failed the seal or by collision are always
+    // evaluated: whether the cup is obstructed, and whether the avoidance configuration
+    // then fits and seals, can change on a line one pixel wide that no lattice sees (all
+    // refine 2 vs 1 differences on the sample and YCB scenes were such lines; with these
+    // rules there were none, tests/refine_test.sh). Reads lattice pixels only, so rows are
+    // independent.
     ParallelRows(h, threads, [&](int row_begin, int row_end) {
       SuctionEvaluator::Scratch scratch;
       for (int v = row_begin; v < row_end; ++v) {
@@ -365,14 +371,24 @@ void LabelSuction(const SceneGeometry& geometry, const GripperModel& gripper,
           if (u0 == u && v0 == v) continue;
           const uint32_t id = surface.at(u, v).id;
           if (!is_object(id)) continue;
-          bool agree = u1 < w && v1 < h;
-          if (agree) {
-            const int cu[4] = {u0, u1, u0, u1}, cv[4] = {v0, v0, v1, v1};
-            for (int c = 0; c < 4 && agree; ++c) {
-              agree = surface.at(cu[c], cv[c]).id == id &&
-                      label.at(cu[c], cv[c]) == label.at(u0, v0) &&
-                      mode.at(cu[c], cv[c]) == mode.at(u0, v0) &&
-                      verdict.at(cu[c], cv[c]) == verdict.at(u0, v0);
+          bool agree =
+              u1 < w && v1 < h &&
+              (verdict.at(u0, v0) & 0x0f) != static_cast<uint8_t>(SuctionFailure::kCollision) &&
+              (verdict.at(u0, v0) & 0x0f) != static_cast<uint8_t>(SuctionFailure::kSeal);
+          // The four corners must see the object; they and the lattice points of the eight
+          // neighbouring cells that see it must agree: a verdict boundary one lattice step
+          // away can reach into this cell between its corners.
+          for (int j = -1; j <= 2 && agree; ++j) {
+            for (int i = -1; i <= 2 && agree; ++i) {
+              const int cu = u0 + i * step, cv = v0 + j * step;
+              if (cu < 0 || cv < 0 || cu >= w || cv >= h) continue;
+              const bool corner = i >= 0 && i <= 1 && j >= 0 && j <= 1;
+              if (surface.at(cu, cv).id != id) {
+                agree = !corner;
+                continue;
+              }
+              agree = label.at(cu, cv) == label.at(u0, v0) && mode.at(cu, cv) == mode.at(u0, v0) &&
+                      verdict.at(cu, cv) == verdict.at(u0, v0);
             }
           }
           if (!agree) {

@@ -296,7 +296,7 @@ TEST(Suction, LabelsDoNotDependOnThreadsAndStrideSamplesMatch) {
     differ += r.view.labels_u8.at("suction").data[i] != one.view.labels_u8.at("suction").data[i];
   }
   EXPECT_GT(objects, 1000);
-  EXPECT_LE(differ, objects / 200) << "refinement changed " << differ << " of " << objects;
+  EXPECT_EQ(differ, 0) << "refinement changed " << differ << " of " << objects;
   AnnotateOptions strided;
   strided.stride = 3;
   const Labelled s = Label(g, view, GripperModel(), 2, strided);

@@ -115,7 +115,7 @@ sensor:                          # faults on `depth` (depth_gt stays exact); see
 
 annotate:                        # analytic labels (annotate/annotate.h); bingrasp-annotate re-labels
   stride: 1                      # label every stride-th pixel; the others copy their block's
-  refine_step: 2                 # evaluate every 2nd pixel first, then exactly where corners disagree
+  refine_step: 2                 # a 2-pixel lattice first, then exact wherever copying could change a label
   approach: camera_axis          # camera_axis | world_down: reference axis of the approach
   region_edge_distance_m: 0.05   # labels/region: edge this close to a wall ...
   region_corner_distance_m: 0.08 # ... corner this close to two walls

@@ -27,3 +27,7 @@ add_test(NAME slurm_array
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE_DIR:bingrasp-gen>
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 set_tests_properties(slurm_array PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# Suction refinement (refine_step 2) gives the labels of exact evaluation (tests/refine_test.sh).
+add_test(NAME refine_exact
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/refine_test.sh $<TARGET_FILE_DIR:bingrasp-gen>
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
