@@ -7,6 +7,7 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <memory>
 #include <thread>
 #include <unordered_map>
 #include <vector>
@@ -15,6 +16,7 @@
 #include "annotate/labeler.h"
 #include "annotate/stride_fill.h"
 #include "annotate/suction.h"  // SurfaceNormalAt
+#include "annotate/sweep.h"
 #include "formats/error.h"
 #include "formats/labels.h"
 #include "formats/parallel.h"
@@ -53,6 +55,7 @@ struct HeightMap {
   Eigen::Vector3d e1, e2, a;
   double h = 0.001;
   double x0 = 0.0, y0 = 0.0;
+  double start = 0.0;  // depth along a where the map's rays start (above everything)
   int nx = 0, ny = 0;
   std::vector<float> depth;
   std::vector<uint16_t> owner;
@@ -61,14 +64,25 @@ struct HeightMap {
 // A height map resampled on a grid rotated by phi: X along c = cos e1 + sin e2, Y along
 // b = -sin e1 + cos e2. Rows run along X (the closing direction), so closing scans are
 // contiguous. In push mode wall cells are free.
+//
+// A cell's value is the base map's ray at most sqrt(1/2) h from the cell centre (nearest
+// cell), and a pixel lies anywhere in its cell, so a window of whole cells cannot be the
+// jaw's exact footprint. Two windows bound it instead: the outer one holds every cell whose
+// sample can lie inside the jaw's rectangle, the inner one only cells whose sample surely
+// does. Nothing above the tip in the outer window: surely clear; something in the inner
+// one: surely blocked; otherwise the exact swept-solid test decides (annotate/sweep.h).
 struct RotatedMaps {
   double phi = 0.0;
   double X0 = 0.0, Y0 = 0.0;
   int nx = 0, ny = 0;
   std::vector<float> depth;  // D
   std::vector<uint16_t> owner;
-  std::vector<float> width_min;      // min of D over the finger width along Y
-  std::vector<float> footprint_min;  // min of width_min over the finger thickness along X
+  std::vector<int32_t> source;  // the base-map cell each value came from (-1: none)
+  // Half-sizes in cells, about the cell holding the jaw's centre: across the jaw width
+  // (rows, along Y) and across its thickness (columns, along X); inner < 0: empty.
+  int rows_out = 0, rows_in = 0, cols_out = 0, cols_in = 0;
+  std::vector<float> width_out, width_in;          // min of D over the rows of each window
+  std::vector<float> footprint_out, footprint_in;  // ... and over its columns
   std::vector<float> scratch_a, scratch_b;
 };
 
@@ -176,6 +190,15 @@ struct PixelTask {
   int bin;   // angle bin k
 };
 
+// Outer and inner window half-sizes (cells, about the centre's cell) for a jaw extent of
+// `half_m` on either side of its centre, cell h, samples up to `error_m` from cell centres.
+int OuterCells(double half_m, double error_m, double h) {
+  return static_cast<int>(std::ceil((half_m + error_m) / h + 0.5 - 1e-9));
+}
+int InnerCells(double half_m, double error_m, double h) {
+  return static_cast<int>(std::floor((half_m - error_m) / h - 0.5 + 1e-9));
+}
+
 struct AngleTask {
   double phi = 0.0;  // closing direction's angle in the (e1, e2) plane
   std::vector<PixelTask> items;
@@ -200,13 +223,14 @@ struct ExactResult {
   bool ok = false;
   float width_m = 0.0f;
   float quality = -1.0f;
+  double contact_X[2] = {0.0, 0.0};  // each jaw's first contact, rotated-grid X (m)
 };
 
 class FingerLabeler {
  public:
   FingerLabeler(const SceneGeometry& geometry, const GripperModel& gripper,
                 const AnnotateOptions& annotate_options, const FingerLabelOptions& options,
-                const SurfaceMap& surface)
+                const SurfaceMap& surface, const SweepIndex* index)
       : geometry_(geometry),
         finger_(gripper.finger),
         jaws_(MakeGripperGeometry(gripper)->Jaws(gripper)),
@@ -220,6 +244,11 @@ class FingerLabeler {
     }
     std::sort(depths_.rbegin(), depths_.rend());  // deepest first
     depths_.erase(std::unique(depths_.begin(), depths_.end()), depths_.end());
+    if (index == nullptr) {
+      owned_index_ = std::make_unique<SweepIndex>(geometry);
+      index = owned_index_.get();
+    }
+    sweep_index_ = index;
     holds_.assign(geometry.objects.size() + 1, false);
     for (const ObjectGeometry& object : geometry.objects) {
       if (object.instance_id < holds_.size()) {
@@ -248,12 +277,32 @@ class FingerLabeler {
   void Rotate(const AngleTask& task, bool push, RotatedMaps* r) const;
   void Evaluate(const AngleTask& task, bool push, const RotatedMaps& r,
                 std::vector<BinResult>* results, FingerLabelStats* stats) const;
-  ExactResult ExactCheck(const RotatedMaps& r, int row, int xl, int xr, double level, double top_l,
-                         double top_r, uint16_t target, bool push, std::vector<Ray>* rays,
-                         std::vector<RayHit>* hits, FingerLabelStats* stats) const;
-  RayHit IntersectSkippingWalls(Ray ray) const;
+  // `target_hits_only`: each ray's first target hit counts, whatever it passes on the way (an
+  // exact sweep then decides about the other surfaces).
+  ExactResult ExactCheck(const RotatedMaps& r, double Y, int xl, int xr, double level, double top_l,
+                         double top_r, uint16_t target, bool push, bool target_hits_only,
+                         std::vector<Ray>* rays, std::vector<RayHit>* hits,
+                         FingerLabelStats* stats) const;
+  // Exact swept-solid tests at pixel `px`, closing along the grid's c (angle phi), tip `d`
+  // below the surface point: the open fingers descending to the tip touch nothing; the
+  // pads closing from the open jaws to the contacts meet nothing but the target.
+  bool FingersDescendClear(const ObjectPixel& px, double phi, double d) const;
+  // One open finger's footprint near its edge, from the samples themselves: a sample above
+  // the tip inside the finger's exact rectangle blocks it; one outside within a cell of it
+  // may stand for an intrusion between samples (kNear: the exact test decides).
+  enum class Footprint { kClear, kBlocked, kNear };
+  Footprint ScanFootprint(const RotatedMaps& r, double X, double Y, int J, int I_centre,
+                          double side, float tip) const;
+  bool PadsCloseOnTargetOnly(const ObjectPixel& px, double phi, double d, double X,
+                             const ExactResult& exact) const;
+  template <typename Keep>
+  RayHit IntersectKeeping(Ray ray, int attempts, float step, Keep keep) const;
+  RayHit IntersectSkippingWalls(const Ray& ray) const;
+  RayHit IntersectOnlyTarget(const Ray& ray, uint16_t target) const;
 
   const SceneGeometry& geometry_;
+  std::unique_ptr<SweepIndex> owned_index_;
+  const SweepIndex* sweep_index_ = nullptr;
   FingerModel finger_;                // friction, grip force, grasp depths, min opening
   JawShape jaws_;                     // the jaws' shape, from the gripper type's geometry
   AnnotateOptions annotate_options_;  // normal smoothing, as for suction
@@ -323,6 +372,7 @@ void FingerLabeler::BuildHeightMap(int threads, FingerLabelStats* stats) {
   m.owner.assign(n, kOwnerNone);
 
   const double start = MinDepthAlong(geometry_, m.a) - 0.05;
+  m.start = start;
   const double az = m.a.z();
   const double table_z = geometry_.table_z_m;
   std::atomic<int> next_row{0};
@@ -422,8 +472,13 @@ void FingerLabeler::Rotate(const AngleTask& task, bool push, RotatedMaps* r) con
     Y0 = std::min(Y0, Y);
     Y1 = std::max(Y1, Y);
   }
-  const double reach_x = jaws_.max_opening_m / 2 + jaws_.thickness_m + 4 * m.h;
-  const double reach_y = jaws_.width_m / 2 + 4 * m.h;
+  const double sample_error = std::sqrt(0.5) * m.h;
+  r->rows_out = OuterCells(jaws_.width_m / 2, sample_error, m.h);
+  r->rows_in = InnerCells(jaws_.width_m / 2, sample_error, m.h);
+  r->cols_out = OuterCells(jaws_.thickness_m / 2, sample_error, m.h);
+  r->cols_in = InnerCells(jaws_.thickness_m / 2, sample_error, m.h);
+  const double reach_x = jaws_.max_opening_m / 2 + jaws_.thickness_m + (r->cols_out + 4) * m.h;
+  const double reach_y = (r->rows_out + 4) * m.h;
   X0 -= reach_x;
   X1 += reach_x;
   Y0 -= reach_y;
@@ -436,6 +491,7 @@ void FingerLabeler::Rotate(const AngleTask& task, bool push, RotatedMaps* r) con
   const size_t n = static_cast<size_t>(r->nx) * r->ny;
   r->depth.assign(n, kInf);
   r->owner.assign(n, kOwnerNone);
+  r->source.assign(n, -1);
   const double inv_h = 1.0 / m.h;
   for (int J = 0; J < r->ny; ++J) {
     const double Y = Y0 + (J + 0.5) * m.h;
@@ -444,6 +500,7 @@ void FingerLabeler::Rotate(const AngleTask& task, bool push, RotatedMaps* r) con
     double fj = ((X0 + 0.5 * m.h) * sn + Y * cs - m.y0) * inv_h;
     float* depth_row = r->depth.data() + static_cast<size_t>(J) * r->nx;
     uint16_t* owner_row = r->owner.data() + static_cast<size_t>(J) * r->nx;
+    int32_t* source_row = r->source.data() + static_cast<size_t>(J) * r->nx;
     for (int I = 0; I < r->nx; ++I, fi += cs, fj += sn) {
       const int i = static_cast<int>(std::floor(fi));
       const int j = static_cast<int>(std::floor(fj));
@@ -453,25 +510,101 @@ void FingerLabeler::Rotate(const AngleTask& task, bool push, RotatedMaps* r) con
       if (push && owner == kOwnerWall) continue;
       depth_row[I] = m.depth[src];
       owner_row[I] = owner;
+      source_row[I] = static_cast<int32_t>(src);
     }
   }
-  const int hw = static_cast<int>(std::ceil(jaws_.width_m / (2 * m.h) - 1e-9));
-  const int ht = static_cast<int>(std::ceil(jaws_.thickness_m / (2 * m.h) - 1e-9));
-  WindowMin(r->depth, r->nx, r->ny, hw, false, &r->width_min, &r->scratch_a, &r->scratch_b);
-  WindowMin(r->width_min, r->nx, r->ny, ht, true, &r->footprint_min, &r->scratch_a, &r->scratch_b);
+  WindowMin(r->depth, r->nx, r->ny, r->rows_out, false, &r->width_out, &r->scratch_a,
+            &r->scratch_b);
+  WindowMin(r->width_out, r->nx, r->ny, r->cols_out, true, &r->footprint_out, &r->scratch_a,
+            &r->scratch_b);
+  if (r->rows_in >= 0 && r->cols_in >= 0) {
+    WindowMin(r->depth, r->nx, r->ny, r->rows_in, false, &r->width_in, &r->scratch_a,
+              &r->scratch_b);
+    WindowMin(r->width_in, r->nx, r->ny, r->cols_in, true, &r->footprint_in, &r->scratch_a,
+              &r->scratch_b);
+  } else {
+    r->footprint_in.assign(n, kInf);  // no cell surely inside: never surely blocked
+  }
 }
 
-RayHit FingerLabeler::IntersectSkippingWalls(Ray ray) const {
+FingerLabeler::Footprint FingerLabeler::ScanFootprint(const RotatedMaps& r, double X, double Y,
+                                                      int J, int I_centre, double side,
+                                                      float tip) const {
+  const HeightMap& m = map_;
+  const double cs = std::cos(r.phi), sn = std::sin(r.phi);
+  const double inner = jaws_.max_opening_m / 2, outer = inner + jaws_.thickness_m;
+  const double half_w = jaws_.width_m / 2;
+  bool near = false;
+  for (int j = J - r.rows_out; j <= J + r.rows_out; ++j) {
+    const size_t row = static_cast<size_t>(j) * r.nx;
+    for (int I = std::max(0, I_centre - r.cols_out); I <= std::min(r.nx - 1, I_centre + r.cols_out);
+         ++I) {
+      if (r.depth[row + I] > tip) continue;
+      const int32_t src = r.source[row + I];
+      if (src < 0) continue;
+      const double x = m.x0 + (src % m.nx + 0.5) * m.h, y = m.y0 + (src / m.nx + 0.5) * m.h;
+      const double out_along = side * (x * cs + y * sn - X);  // from the grasp axis outwards
+      const double across = -x * sn + y * cs - Y;
+      const double ex = std::max({inner - out_along, out_along - outer, 0.0});
+      const double ey = std::max(std::abs(across) - half_w, 0.0);
+      if (ex == 0.0 && ey == 0.0) return Footprint::kBlocked;
+      near = near || ex * ex + ey * ey <= m.h * m.h;
+    }
+  }
+  return near ? Footprint::kNear : Footprint::kClear;
+}
+
+bool FingerLabeler::FingersDescendClear(const ObjectPixel& px, double phi, double d) const {
+  const HeightMap& m = map_;
+  const Eigen::Vector3d c = m.e1 * std::cos(phi) + m.e2 * std::sin(phi);
+  Eigen::Matrix3d frame;
+  frame << c, m.a.cross(c), m.a;
+  const double inner = jaws_.max_opening_m / 2, outer = inner + jaws_.thickness_m;
+  const double half_w = jaws_.width_m / 2, top = m.start - px.depth;
+  std::vector<SweptPart> parts(2);
+  parts[0].min = Eigen::Vector2d(-outer, -half_w);
+  parts[0].max = Eigen::Vector2d(-inner, half_w);
+  parts[1].min = Eigen::Vector2d(inner, -half_w);
+  parts[1].max = Eigen::Vector2d(outer, half_w);
+  for (SweptPart& part : parts) {
+    part.z0 = top;
+    part.z1 = d;
+  }
+  return !sweep_index_->Collides(frame, px.p_world, parts);
+}
+
+bool FingerLabeler::PadsCloseOnTargetOnly(const ObjectPixel& px, double phi, double d, double X,
+                                          const ExactResult& exact) const {
+  const HeightMap& m = map_;
+  const Eigen::Vector3d c = m.e1 * std::cos(phi) + m.e2 * std::sin(phi);
+  // Prisms along c: x across the jaw width (b), y along the approach (a), z along c.
+  Eigen::Matrix3d frame;
+  frame << m.a.cross(c), m.a, c;
+  const double inner = jaws_.max_opening_m / 2, half_w = jaws_.width_m / 2;
+  std::vector<SweptPart> parts(2);
+  for (SweptPart& part : parts) {
+    part.min = Eigen::Vector2d(-half_w, d - jaws_.length_m);
+    part.max = Eigen::Vector2d(half_w, d);
+  }
+  parts[0].z0 = -inner;
+  parts[0].z1 = std::max(-inner, exact.contact_X[0] - X);
+  parts[1].z0 = std::min(inner, exact.contact_X[1] - X);
+  parts[1].z1 = inner;
+  return !sweep_index_->Collides(frame, px.p_world, parts, px.id);
+}
+
+// The ray's first hit that `keep` accepts, passing through the others (a few at most).
+template <typename Keep>
+RayHit FingerLabeler::IntersectKeeping(Ray ray, int attempts, float step, Keep keep) const {
   float travelled = 0.0f;
-  for (int attempt = 0; attempt < 6; ++attempt) {
+  for (int attempt = 0; attempt < attempts; ++attempt) {
     RayHit hit = geometry_.raycast.Intersect(ray);
     if (!hit.hit()) return hit;
-    const Eigen::Vector3d p = (ray.origin + hit.t * ray.dir).cast<double>();
-    if (OwnerOf(hit, p) != kOwnerWall) {
+    if (keep(hit, (ray.origin + hit.t * ray.dir).cast<double>())) {
       hit.t += travelled;
       return hit;
     }
-    const float advance = hit.t + 1e-4f;
+    const float advance = hit.t + step;
     ray.origin += advance * ray.dir;
     travelled += advance;
     ray.tmax -= advance;
@@ -480,15 +613,25 @@ RayHit FingerLabeler::IntersectSkippingWalls(Ray ray) const {
   return RayHit();
 }
 
-ExactResult FingerLabeler::ExactCheck(const RotatedMaps& r, int row, int xl, int xr, double level,
+RayHit FingerLabeler::IntersectOnlyTarget(const Ray& ray, uint16_t target) const {
+  return IntersectKeeping(
+      ray, 8, 1e-5f, [&](const RayHit& hit, const Eigen::Vector3d&) { return hit.id == target; });
+}
+
+RayHit FingerLabeler::IntersectSkippingWalls(const Ray& ray) const {
+  return IntersectKeeping(ray, 6, 1e-4f, [&](const RayHit& hit, const Eigen::Vector3d& p) {
+    return OwnerOf(hit, p) != kOwnerWall;
+  });
+}
+
+ExactResult FingerLabeler::ExactCheck(const RotatedMaps& r, double Y, int xl, int xr, double level,
                                       double top_l, double top_r, uint16_t target, bool push,
-                                      std::vector<Ray>* rays, std::vector<RayHit>* hits,
-                                      FingerLabelStats* stats) const {
+                                      bool target_hits_only, std::vector<Ray>* rays,
+                                      std::vector<RayHit>* hits, FingerLabelStats* stats) const {
   const HeightMap& m = map_;
   const double cs = std::cos(r.phi), sn = std::sin(r.phi);
   const Eigen::Vector3d c = m.e1 * cs + m.e2 * sn;
   const Eigen::Vector3d b = -m.e1 * sn + m.e2 * cs;
-  const double Y = r.Y0 + (row + 0.5) * m.h;
   const double X_left = r.X0 + (xl - kRayLeadCells) * m.h;
   const double X_right = r.X0 + (xr + 1 + kRayLeadCells) * m.h;
   const double span = X_right - X_left;
@@ -531,7 +674,11 @@ ExactResult FingerLabeler::ExactCheck(const RotatedMaps& r, int row, int xl, int
     }
     if (stats != nullptr) stats->exact_rays += static_cast<int64_t>(rays->size());
     const RayHit* best = nullptr;
-    for (const RayHit& hit : *hits) {
+    for (size_t i = 0; i < hits->size(); ++i) {
+      RayHit& hit = (*hits)[i];
+      if (target_hits_only && hit.hit() && hit.id != target) {
+        hit = IntersectOnlyTarget((*rays)[i], target);
+      }
       if (hit.hit() && (best == nullptr || hit.t < best->t)) best = &hit;
     }
     if (best == nullptr || best->id != target) return result;
@@ -541,6 +688,8 @@ ExactResult FingerLabeler::ExactCheck(const RotatedMaps& r, int row, int xl, int
     if (q_side[side] < cos_friction_) return result;
   }
   const double width = span - t_side[0] - t_side[1];
+  result.contact_X[0] = X_left + t_side[0];
+  result.contact_X[1] = X_right - t_side[1];
   result.width_m = static_cast<float>(width);
   result.quality = static_cast<float>(std::min(q_side[0], q_side[1]));
   result.ok = width >= finger_.min_opening_m && width <= jaws_.max_opening_m;
@@ -552,10 +701,10 @@ void FingerLabeler::Evaluate(const AngleTask& task, bool push, const RotatedMaps
   const HeightMap& m = map_;
   const double h = m.h;
   const double cs = std::cos(task.phi), sn = std::sin(task.phi);
-  const int hw = static_cast<int>(std::ceil(jaws_.width_m / (2 * h) - 1e-9));
   const double half_open_cells = jaws_.max_opening_m / (2 * h);
   const double footprint_cells = (jaws_.max_opening_m + jaws_.thickness_m) / (2 * h);
   const double quantum = options_.level_quantum_m;
+  const int rows_out = r.rows_out, rows_in = r.rows_in;
   std::unordered_map<uint64_t, ExactResult> cache;
   cache.reserve(4096);
   std::vector<Ray> rays;
@@ -571,22 +720,45 @@ void FingerLabeler::Evaluate(const AngleTask& task, bool push, const RotatedMaps
     const int J = static_cast<int>(std::floor(Yc));
     const int I_fl = static_cast<int>(std::floor(Xc - footprint_cells));
     const int I_fr = static_cast<int>(std::floor(Xc + footprint_cells));
-    if (J - hw < 0 || J + hw >= ny || I_fl < 0 || I_fr >= nx) continue;  // not on the map
+    if (J - rows_out < 0 || J + rows_out >= ny || I_fl < 0 || I_fr >= nx) continue;  // off map
     const int I_lo = static_cast<int>(std::ceil(Xc - half_open_cells - 0.5));
     const int I_hi = static_cast<int>(std::floor(Xc + half_open_cells - 0.5));
     const size_t row0 = static_cast<size_t>(J) * nx;
     int scan_lo = I_lo, scan_hi = I_hi;
     for (double d : depths_) {
-      const int64_t level_q = std::llround((px.depth + d) / quantum);
+      const double tip = px.depth + d;
+      const int64_t level_q = std::llround(tip / quantum);
       const double level = level_q * quantum;
       const float lv = static_cast<float>(level);
-      // (a) both footprints clear down to the tip.
-      if (!(r.footprint_min[row0 + I_fl] > lv && r.footprint_min[row0 + I_fr] > lv)) continue;
+      // (a) both open fingers descend to the tip without touching anything.
+      const float tip_f = static_cast<float>(tip);
+      const bool clear_l = r.footprint_out[row0 + I_fl] > tip_f;
+      const bool clear_r = r.footprint_out[row0 + I_fr] > tip_f;
+      if (!clear_l || !clear_r) {
+        if (r.footprint_in[row0 + I_fl] <= tip_f || r.footprint_in[row0 + I_fr] <= tip_f) {
+          continue;  // surely blocked
+        }
+        // Something near a footprint's edge: the samples with the exact rectangle, then,
+        // where a sample is within a cell of it, the exact swept-solid test (push
+        // candidates, whose walls are removed from the maps, count as blocked there).
+        const Footprint fl =
+            clear_l ? Footprint::kClear : ScanFootprint(r, X, Y, J, I_fl, -1.0, tip_f);
+        if (fl == Footprint::kBlocked) continue;
+        const Footprint fr =
+            clear_r ? Footprint::kClear : ScanFootprint(r, X, Y, J, I_fr, 1.0, tip_f);
+        if (fr == Footprint::kBlocked) continue;
+        if (fl == Footprint::kNear || fr == Footprint::kNear) {
+          if (push) continue;
+          if (stats != nullptr) stats->clearance_sweeps += 1;
+          if (!FingersDescendClear(px, task.phi, d)) continue;
+        }
+      }
       if (stats != nullptr) stats->clearance_passed += 1;
-      // (b) the first occupied cells from each jaw (2.5D contacts).
+      // (b) the first occupied cells from each jaw (2.5D contacts) over the outer window, so
+      // that nothing the pads can meet is passed over.
       // Levels fall from depth to depth, so the contacts only move inwards: each scan
       // starts where the previous one stopped.
-      const float* row = r.width_min.data() + row0;
+      const float* row = r.width_out.data() + row0;
       int xl = -1, xr = -1;
       for (int I = scan_lo; I <= scan_hi; ++I) {
         if (row[I] < lv) {
@@ -603,36 +775,48 @@ void FingerLabeler::Evaluate(const AngleTask& task, bool push, const RotatedMaps
       }
       scan_lo = xl;
       scan_hi = xr;
-      // They must belong to the target.
+      // Whose they are: all the target's, or another surface near or on the pads.
       double top[2] = {kInf, kInf};
-      bool foreign = false;
-      for (int side = 0; side < 2 && !foreign; ++side) {
+      bool foreign = false, surely_foreign = false;
+      for (int side = 0; side < 2; ++side) {
         const int I = side == 0 ? xl : xr;
-        for (int j = J - hw; j <= J + hw; ++j) {
+        bool target_here = false, foreign_inside = false;
+        for (int j = J - rows_out; j <= J + rows_out; ++j) {
           const size_t idx = static_cast<size_t>(j) * nx + I;
           const float dv = r.depth[idx];
-          if (dv < lv) {
-            if (r.owner[idx] != px.id) {
-              foreign = true;
-              break;
-            }
-            top[side] = std::min<double>(top[side], dv);
+          if (dv >= lv) continue;
+          top[side] = std::min<double>(top[side], dv);
+          if (r.owner[idx] == px.id) {
+            target_here = true;
+          } else {
+            foreign = true;
+            foreign_inside = foreign_inside || std::abs(j - J) <= rows_in;
           }
         }
+        surely_foreign = surely_foreign || (foreign_inside && !target_here);
       }
-      if (foreign) continue;
-      // (b, c) exact contacts, cached per closing line, contact cells and tip level.
+      if (surely_foreign) continue;
+      // (b, c) exact contacts, cached per closing line, contact cells and tip level. With
+      // another surface near the pads, the rays find the target's contacts (passing other
+      // surfaces) and the pads' exact sweep to them, at this pixel's own position, must meet
+      // nothing but the target.
       const uint64_t key =
           (static_cast<uint64_t>(J) << 48) ^ (static_cast<uint64_t>(xl & 0xFFFF) << 32) ^
-          (static_cast<uint64_t>(xr & 0xFFFF) << 16) ^ static_cast<uint64_t>(level_q & 0xFFFF);
+          (static_cast<uint64_t>(xr & 0xFFFF) << 16) ^ static_cast<uint64_t>(level_q & 0xFFFF) ^
+          (foreign ? (1ull << 47) : 0ull);
       ExactResult exact;
       auto it = cache.find(key);
       if (it != cache.end()) {
         exact = it->second;
         if (stats != nullptr) stats->cache_hits += 1;
       } else {
-        exact = ExactCheck(r, J, xl, xr, level, top[0], top[1], px.id, push, &rays, &hits, stats);
+        exact = ExactCheck(r, r.Y0 + (J + 0.5) * h, xl, xr, level, top[0], top[1], px.id, push,
+                           foreign && !push, &rays, &hits, stats);
         cache.emplace(key, exact);
+      }
+      if (exact.ok && foreign && !push) {
+        if (stats != nullptr) stats->closing_sweeps += 1;
+        if (!PadsCloseOnTargetOnly(px, task.phi, d, X, exact)) continue;
       }
       if (!exact.ok) continue;
       if (push) {
@@ -698,6 +882,8 @@ void FingerLabeler::Run(int threads, int stride_option, ViewRecord* view, Finger
         stats->exact_checks += s.exact_checks;
         stats->exact_rays += s.exact_rays;
         stats->cache_hits += s.cache_hits;
+        stats->clearance_sweeps += s.clearance_sweeps;
+        stats->closing_sweeps += s.closing_sweeps;
         stats->rotate_filter_ms += s.rotate_filter_ms;
         stats->evaluate_ms += s.evaluate_ms;
       }
@@ -766,21 +952,22 @@ Eigen::Vector3d FingerClosingDirection(const CameraIntrinsics& intrinsics,
 
 void LabelFinger(const SceneGeometry& geometry, const GripperModel& gripper,
                  const AnnotateOptions& options, const FingerLabelOptions& finger_options,
-                 const SurfaceMap& surface, int threads, ViewRecord* view,
-                 FingerLabelStats* stats) {
+                 const SurfaceMap& surface, int threads, ViewRecord* view, FingerLabelStats* stats,
+                 const SweepIndex* sweep_index) {
   finger_options.Check();
   if (surface.width <= 0 || surface.height <= 0 ||
       surface.hits.size() != static_cast<size_t>(surface.width) * surface.height) {
     throw InputError("LabelFinger: the surface map has no pixels or the wrong size");
   }
-  FingerLabeler labeler(geometry, gripper, options, finger_options, surface);
+  FingerLabeler labeler(geometry, gripper, options, finger_options, surface, sweep_index);
   labeler.Run(ResolveThreads(threads), options.stride, view, stats);
 }
 
 void LabelFinger(const SceneGeometry& geometry, const GripperModel& gripper,
                  const AnnotateOptions& options, const SurfaceMap& surface, int threads,
-                 ViewRecord* view) {
-  LabelFinger(geometry, gripper, options, options.finger_label, surface, threads, view);
+                 ViewRecord* view, const SweepIndex* sweep_index) {
+  LabelFinger(geometry, gripper, options, options.finger_label, surface, threads, view, nullptr,
+              sweep_index);
 }
 
 namespace {
@@ -789,8 +976,9 @@ namespace {
 class FingerMapsLabeler : public Labeler {
  public:
   void Label(const LabelContext& c, ViewRecord* view) const override {
-    LabelFinger(*c.geometry, *c.gripper, *c.options, *c.surface, c.threads, view);
+    LabelFinger(*c.geometry, *c.gripper, *c.options, *c.surface, c.threads, view, c.sweep_index);
   }
+  bool uses_sweep_index() const override { return true; }
 };
 
 }  // namespace

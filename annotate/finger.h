@@ -25,9 +25,17 @@
 //     grid in the plane perpendicular to a, covering every object pixel plus the gripper's
 //     reach; a cell holds the depth along a of the first surface (and who it is);
 //  2. per angle, the map resampled in a grid rotated to (c_k, b) (nearest cell), then
-//     separable sliding minima: over the finger footprint (for (a)) and over the finger
-//     width (for (b)); (a) is two look-ups, (b) a scan along the closing line from each jaw
-//     to the first occupied cell (the 2.5D contact, whose owner must be the target);
+//     separable sliding minima over two windows per jaw: an outer one holding every cell
+//     whose sample can lie inside the jaw's exact rectangle, an inner one only cells whose
+//     sample surely does. (a) is look-ups: nothing above the tip in the outer window is
+//     clear, something in the inner one blocked; between them the samples are tested
+//     against the exact rectangle, and where one lies within a cell of it the exact swept
+//     solids of the two fingers (annotate/sweep.h) decide. (b) is a scan along the closing
+//     line from each jaw to the first occupied cell of the outer window (the 2.5D contact);
+//     if another surface shares that cell column, the rays of 3. find the target's
+//     contacts and the exact sweep of the pads up to them must meet nothing else.
+//     Guarantee: the jaws' footprint is exact; obstacles at least one cell (cell_m) across
+//     are seen (thinner ones can fall between the height map's rays);
 //  3. exact rays (Embree) from just outside each 2.5D contact along +-c_k, on a grid over
 //     the whole finger pad (4 across its width, edge to edge, x 4 heights from the tip to
 //     the top of the 2.5D contact; 0.1 mm inside the pad's edges), give the exact first contacts,
@@ -53,6 +61,7 @@ namespace bingrasp {
 
 class ConfigMap;
 class ConfigWriter;
+class SweepIndex;
 
 // FingerLabelOptions: annotate.h (config section annotate.finger_label).
 
@@ -64,6 +73,8 @@ struct FingerLabelStats {
   int64_t exact_checks = 0;      // cache misses: exact ray checks run
   int64_t exact_rays = 0;
   int64_t cache_hits = 0;
+  int64_t clearance_sweeps = 0;  // exact swept-solid tests of (a) near the footprint's edge
+  int64_t closing_sweeps = 0;    // exact pad sweeps where another surface is near the pads
   double height_map_ms = 0.0;
   double rotate_filter_ms = 0.0;  // summed over worker threads
   double evaluate_ms = 0.0;       // summed over worker threads
@@ -74,13 +85,14 @@ struct FingerLabelStats {
 // scores/finger_depth (m) and scores/finger_angle (rad, the best bin's centre) into `view`.
 // The best angle is the one whose worse contact normal is closest to c_k. Pixels without a
 // success have width, depth and angle 0. Deterministic whatever `threads` is.
+// `sweep_index`: the scene's (annotate/sweep.h), shared by its views; null builds one.
 void LabelFinger(const SceneGeometry& geometry, const GripperModel& gripper,
                  const AnnotateOptions& options, const SurfaceMap& surface, int threads,
-                 ViewRecord* view);
+                 ViewRecord* view, const SweepIndex* sweep_index = nullptr);
 void LabelFinger(const SceneGeometry& geometry, const GripperModel& gripper,
                  const AnnotateOptions& options, const FingerLabelOptions& finger_options,
                  const SurfaceMap& surface, int threads, ViewRecord* view,
-                 FingerLabelStats* stats = nullptr);
+                 FingerLabelStats* stats = nullptr, const SweepIndex* sweep_index = nullptr);
 
 // Unit closing direction (world) for image angle theta_rad at pixel (u, v) whose surface
 // point is p_in_cam, for grasps approaching along approach_world (unit).

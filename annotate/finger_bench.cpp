@@ -219,10 +219,11 @@ int Run(int argc, char** argv) {
         stats.evaluate_ms);
     std::printf(
         "  candidates %lld, clearance passed %lld, exact checks %lld (%lld rays), "
-        "cache hits %lld\n",
+        "cache hits %lld; exact sweeps: clearance %lld, closing %lld\n",
         static_cast<long long>(stats.candidates), static_cast<long long>(stats.clearance_passed),
         static_cast<long long>(stats.exact_checks), static_cast<long long>(stats.exact_rays),
-        static_cast<long long>(stats.cache_hits));
+        static_cast<long long>(stats.cache_hits), static_cast<long long>(stats.clearance_sweeps),
+        static_cast<long long>(stats.closing_sweeps));
   }
   return 0;
 }

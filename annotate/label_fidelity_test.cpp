@@ -1,6 +1,7 @@
 // Label fidelity (issue 15): exact collision sweeps, the rule for what lies over the suction
 // lip, refinement that never copies across a verdict change, whole-pad finger contacts, the
-// invalid-depth policy. Each case is analytic: its answer follows from the geometry alone.
+// jaws' exact footprint, the invalid-depth policy. Each case is analytic: its answer follows
+// from the geometry alone.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -249,6 +250,67 @@ TEST(FingerPad, ContactsJustAboveTheTipCountABlockOnAThinTurnedFootFails) {
   EXPECT_GT(top_pixels, 200);
   EXPECT_EQ(near_x_bins, 0) << "bins 5-7 pass on " << near_x_bins << " of " << top_pixels
                             << " pixels: the foot's faces under the pad were not probed";
+}
+
+// ---- the jaws' exact footprint (item 7) ----
+
+// The angle bin closing along +x (image angle 0, top-down camera) at the pixel over the centre of a
+// 30 x 30 x 40 mm box, with a 2 x 2 x 60 mm post beside one jaw: `along_m` from the grasp
+// axis along x, its near face `gap_m` outside the jaw's 20 mm width (negative: inside).
+bool AlongXSucceedsWithPost(double along_m, double gap_m) {
+  const GripperModel gripper;
+  TestScene scene;
+  scene.Add("target", MakeBox({0.03, 0.03, 0.04}, {0, 0, 0.02}), 0.1, Translation(0, 0, 0));
+  ViewRecord view = TopDownView({0, 0, 0.45}, 161, 121, 400.0);
+  AnnotateOptions options;
+  FingerLabelOptions finger_options;
+  finger_options.level_quantum_m = 1e-6;
+  GripperModel one_depth = gripper;
+  one_depth.finger.grasp_depths_m = {0.02};
+  // The pixel nearest the box centre and its surface point (the post does not hide it).
+  const SceneGeometry& alone = scene.Build();
+  const SurfaceMap probe =
+      CastPrimary(alone, view.intrinsics, view.world_from_cam, options.approach, 2);
+  const int u0 = 80, v0 = 60;
+  const Eigen::Vector3d p = probe.point_world[v0 * probe.width + u0].cast<double>();
+  TestScene with_post;
+  with_post.Add("target", MakeBox({0.03, 0.03, 0.04}, {0, 0, 0.02}), 0.1, Translation(0, 0, 0));
+  if (std::isfinite(gap_m)) {
+    const double post = 0.002, y = gripper.finger.width_m / 2 + gap_m + post / 2;
+    with_post.Add("post", MakeBox({post, post, 0.06}, {0, 0, 0.03}), 0.01,
+                  Translation(p.x() + along_m, p.y() + y, 0));
+  }
+  const SceneGeometry& g = with_post.Build();
+  const SurfaceMap surface =
+      CastPrimary(g, view.intrinsics, view.world_from_cam, options.approach, 2);
+  EXPECT_EQ(surface.at(u0, v0).id, 1u);
+  LabelFinger(g, one_depth, options, finger_options, surface, 2, &view);
+  int along_u = 0;  // the bin whose image angle is 0: closing along +u, world +x
+  for (int k = 0; k < kNumAngleBins; ++k) {
+    if (std::abs(AngleBinCentreRad(k)) < std::abs(AngleBinCentreRad(along_u))) along_u = k;
+  }
+  EXPECT_NEAR(AngleBinCentreRad(along_u), 0.0, 1e-12);
+  return (view.labels_u16.at("finger_angles").at(u0, v0) & (1u << along_u)) != 0;
+}
+
+TEST(FingerFootprint, APostJustOutsideAJawIsNoCollisionJustInsideItIs) {
+  const GripperModel gripper;
+  const double inner = gripper.finger.max_opening_m / 2;
+  const double in_finger = inner + gripper.finger.thickness_m / 2;  // under the open finger
+  const double in_opening = (0.015 + inner) / 2;  // between the box side and the open jaw
+  ASSERT_TRUE(AlongXSucceedsWithPost(0, std::nan(""))) << "the box alone is graspable";
+  // 0.3 mm either side of the jaw's edge: the 21-cell window and nearest-cell resampling
+  // counted objects up to 1.25 mm outside as collisions and missed intrusions up to 1 mm.
+  for (const double along : {in_finger, -in_finger}) {
+    SCOPED_TRACE(along);
+    EXPECT_TRUE(AlongXSucceedsWithPost(along, 0.0003)) << "post beside the descending finger";
+    EXPECT_FALSE(AlongXSucceedsWithPost(along, -0.0003)) << "post under the finger's edge";
+  }
+  for (const double along : {in_opening, -in_opening}) {
+    SCOPED_TRACE(along);
+    EXPECT_TRUE(AlongXSucceedsWithPost(along, 0.0003)) << "post beside the closing pad";
+    EXPECT_FALSE(AlongXSucceedsWithPost(along, -0.0003)) << "post the pad meets first";
+  }
 }
 
 // ---- format-independent labels (item 10) ----

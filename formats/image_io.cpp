@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -165,7 +166,33 @@ void CheckImageBytes(const std::vector<uint8_t>& b, const std::string& context) 
     }
     return;
   }
-  throw InputError(context + ": not a PNG or JPEG image");
+  if (b.size() >= 3 && b[0] == 'P' && b[1] == '5' && std::isspace(b[2])) {
+    // Binary PGM: "P5", width, height, maxval (comments allowed), one whitespace, samples.
+    size_t pos = 2;
+    long long field[3] = {0, 0, 0};
+    for (long long& f : field) {
+      while (pos < b.size() && (std::isspace(b[pos]) || b[pos] == '#')) {
+        if (b[pos] == '#') {
+          while (pos < b.size() && b[pos] != '\n') ++pos;
+        } else {
+          ++pos;
+        }
+      }
+      const size_t start = pos;
+      while (pos < b.size() && std::isdigit(b[pos]) && pos - start < 9)
+        f = f * 10 + (b[pos++] - '0');
+      if (pos == start || f <= 0) throw InputError(context + ": malformed PGM header");
+    }
+    if (field[2] > 65535) throw InputError(context + ": malformed PGM header (maxval)");
+    const size_t need =
+        static_cast<size_t>(field[0]) * static_cast<size_t>(field[1]) * (field[2] > 255 ? 2 : 1);
+    if (pos >= b.size() || b.size() - pos - 1 < need) {
+      throw InputError(context + ": truncated PGM (" + std::to_string(field[0]) + "x" +
+                       std::to_string(field[1]) + " samples expected)");
+    }
+    return;
+  }
+  throw InputError(context + ": not a PNG, JPEG or binary PGM image");
 }
 
 void QuietOpenCv() {
