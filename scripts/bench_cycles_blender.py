@@ -222,20 +222,23 @@ def build_scene(f, mesh_root):
 
 # ---------------------------------------------------------------- rendering
 
+def timed_render():
+    """bpy.ops.render.render(); returns (wall ms, CPU ms of all of Blender's threads)."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    bpy.ops.render.render()
+    return (time.perf_counter() - t0) * 1e3, (time.process_time() - c0) * 1e3
+
+
 def render(scene, data_dir, samples, bounces=BOUNCES, filter_px=1.5, png=""):
-    """One frame. Returns (wall ms of the render call, ms of the same call again without the
-    compositor (depth-only frames), depth, object index)."""
+    """One frame. Returns ([(wall, CPU) ms of the render call, and for 1-sample frames of
+    the same call again without the compositor (which writes the EXR)], depth, object
+    index)."""
     c = scene.cycles
     c.samples, c.max_bounces, c.filter_width = samples, bounces, filter_px
-    t0 = time.perf_counter()
-    bpy.ops.render.render()
-    wall_ms = (time.perf_counter() - t0) * 1e3
-    bare_ms = float("nan")
+    times = [timed_render()]
     if samples == 1:
         scene.render.use_compositing = False
-        t0 = time.perf_counter()
-        bpy.ops.render.render()
-        bare_ms = (time.perf_counter() - t0) * 1e3
+        times.append(timed_render())
         scene.render.use_compositing = True
     if png:
         bpy.data.images["Render Result"].save_render(png)
@@ -246,7 +249,7 @@ def render(scene, data_dir, samples, bounces=BOUNCES, filter_px=1.5, png=""):
     img.pixels.foreach_get(px)
     px = px.reshape(h, w, img.channels)[::-1]  # Blender images start at the bottom row
     bpy.data.images.remove(img)
-    return wall_ms, bare_ms, px[..., 0].copy(), np.rint(px[..., 1]).astype(np.int32)
+    return times, px[..., 0].copy(), np.rint(px[..., 1]).astype(np.int32)
 
 
 def depth_only(scene, data_dir):
@@ -274,7 +277,7 @@ def check_plane(scene, data_dir, K, width, height):
     b = np.cross(n, a)
     quad = [tuple(p0 + 3 * (sa * a + sb * b)) for sa, sb in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
     obj = mesh_object("plane", quad, [(0, 1, 2, 3)], np.eye(4), material("plane", (0.5,) * 3))
-    z = depth_only(scene, data_dir)[2]
+    z = depth_only(scene, data_dir)[1]
     bpy.data.objects.remove(obj)
     u, v = np.meshgrid(np.arange(width), np.arange(height))
     rays = np.stack([(u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1], np.ones(u.shape)], -1)
@@ -344,17 +347,18 @@ def main():
     for k, name in enumerate(views):
         v = f["views"][name]
         set_camera(scene, v["K"][()], v["world_from_cam"][()], width, height)
-        wall, bare, z, index = depth_only(scene, data_dir)
+        times, z, index = depth_only(scene, data_dir)
         if k == 0:
-            first_ms = wall
-        depth_ms.append(bare)
+            first_ms = times[0][0]
+        depth_ms.append(times[-1])
         r = compare_depth(v, z, index, args.tolerance_m)
         say(f"  view {name} depth_gt vs Cycles: {r['agree'] / r['both'] * 100:.3f} % of "
             f"{r['both']} pixels with both valid within {args.tolerance_m * 1e3:g} mm "
             f"({r['both'] - r['agree']} outside; max {r['max_mm']:.1f} mm, median "
             f"{r['median_mm']:.4f} mm); validity differs on {r['validity']} px; instance ids "
             f"agree on {r['instance'] / r['pixels'] * 100:.3f} %; sensor `depth` within "
-            f"{args.tolerance_m * 1e3:g} mm on {r['sensor_pct']:.1f} %; {bare:.0f} ms")
+            f"{args.tolerance_m * 1e3:g} mm on {r['sensor_pct']:.1f} %; "
+            f"{times[-1][0]:.0f} ms ({times[-1][1]:.0f} ms CPU)")
         for key in ("both", "agree", "pixels", "validity", "instance"):
             total[key] = total.get(key, 0) + r[key]
         np.save(os.path.join(args.out, f"cycles_depth_{name}.npy"), z)
@@ -370,43 +374,50 @@ def main():
     how = "as given"
     if len(levels) > 1:
         ref_png = os.path.join(args.out, f"cycles_rgb_{views[0]}_{args.reference}spp.png")
-        wall = render(scene, data_dir, args.reference, png=ref_png)[0]
+        wall, cpu = render(scene, data_dir, args.reference, png=ref_png)[0][0]
         ref = load_png(ref_png)
-        say(f"  view {views[0]} RGB, reference {args.reference} samples: {wall:.0f} ms")
+        say(f"  view {views[0]} RGB, reference {args.reference} samples: {wall:.0f} ms "
+            f"({cpu:.0f} ms CPU), mean {ref.mean():.0f} of 255, "
+            f"{(ref.max(-1) >= 255).mean() * 100:.1f} % of pixels clipped (would hide noise)")
         clean = None
         for s in levels:
             png = os.path.join(args.out, f"cycles_rgb_{views[0]}_{s}spp.png")
-            wall = render(scene, data_dir, s, png=png)[0]
+            wall, cpu = render(scene, data_dir, s, png=png)[0][0]
             rmse = float(np.sqrt(((load_png(png) - ref) ** 2).mean()))
-            sweep[s] = dict(ms=wall, rmse=rmse)
-            say(f"  view {views[0]} RGB, {s:4d} samples: {wall:7.0f} ms/frame, RMSE vs "
-                f"{args.reference} samples {rmse:.2f} levels of 255")
+            sweep[s] = dict(ms=wall, cpu_ms=cpu, rmse=rmse)
+            say(f"  view {views[0]} RGB, {s:4d} samples: {wall:7.0f} ms/frame ({cpu:.0f} ms "
+                f"CPU), RMSE vs {args.reference} samples {rmse:.2f} levels of 255")
             if clean is None and rmse <= args.clean_rmse:
                 clean = s
-        how = f"lowest with RMSE <= {args.clean_rmse} levels vs {args.reference}"
+        how = f"the lowest with RMSE <= {args.clean_rmse} levels vs {args.reference}"
         if clean is None:
             clean = levels[-1]
             how = f"none reached RMSE <= {args.clean_rmse}: the highest"
-        rgb_ms, rest = [sweep[clean]["ms"]], views[1:]
+        rgb_ms, rest = [(sweep[clean]["ms"], sweep[clean]["cpu_ms"])], views[1:]
     for name in rest:
         v = f["views"][name]
         set_camera(scene, v["K"][()], v["world_from_cam"][()], width, height)
         png = os.path.join(args.out, f"cycles_rgb_{name}_{clean}spp.png")
-        rgb_ms.append(render(scene, data_dir, clean, png=png)[0])
-    clean_ms, d_ms = float(np.median(rgb_ms)), float(np.median(depth_ms))
-    say(f"Cycles RGB at {clean} samples ({how}): {clean_ms:.0f} ms/frame (median of "
-        f"{len(rgb_ms)} view(s), scene already synced)")
-    say(f"Cycles depth only (1 sample at the pixel centre, no bounces): {d_ms:.0f} ms/frame "
-        f"(median of {len(views)}, synced); first frame {first_ms:.0f} ms with scene sync, "
-        f"BVH and the compositor; mesh import + set-up before it {import_ms:.0f} ms")
+        rgb_ms.append(render(scene, data_dir, clean, png=png)[0][0])
+    (clean_ms, clean_cpu), (d_ms, d_cpu) = np.median(rgb_ms, 0), np.median(depth_ms, 0)
+    say(f"Cycles RGB at {clean} samples ({how}): {clean_ms:.0f} ms/frame, {clean_cpu:.0f} ms "
+        f"CPU (median of {len(rgb_ms)} view(s), scene already synced)")
+    say(f"Cycles depth only (1 sample at the pixel centre, no bounces): {d_ms:.0f} ms/frame, "
+        f"{d_cpu:.0f} ms CPU (median of {len(views)}, synced); first frame {first_ms:.0f} ms "
+        f"with scene sync, BVH and the compositor; mesh import + set-up {import_ms:.0f} ms")
     say(f"depth agreement with our depth_gt ({len(views)} view(s)): {agree_pct:.3f} % of "
         f"pixels with both valid within {args.tolerance_m * 1e3:g} mm (target >= 99.9 %), "
         f"validity differs on {validity_pct:.3f} %, instance ids agree on "
         f"{total['instance'] / total['pixels'] * 100:.3f} %")
     if args.ours_ms > 0:
-        say(f"Cycles / ours ({args.ours_ms:.1f} ms/view): RGB at {clean} samples "
-            f"{clean_ms / args.ours_ms:.0f}x, depth only {d_ms / args.ours_ms:.1f}x")
-    result = dict(clean_samples=clean, clean_ms=clean_ms, depth_only_ms=d_ms,
+        # Ours busy on all its threads for its whole wall time bounds its CPU time above.
+        ours_cpu = args.ours_ms * args.threads
+        say(f"Cycles / ours ({args.ours_ms:.1f} ms/view, wall): RGB at {clean} samples "
+            f"{clean_ms / args.ours_ms:.0f}x, depth only {d_ms / args.ours_ms:.1f}x; in CPU "
+            f"time (ours <= {ours_cpu:.0f} ms: {args.threads} threads busy) >= "
+            f"{clean_cpu / ours_cpu:.0f}x and >= {d_cpu / ours_cpu:.1f}x")
+    result = dict(clean_samples=clean, clean_ms=clean_ms, clean_cpu_ms=clean_cpu,
+                  depth_only_ms=d_ms, depth_only_cpu_ms=d_cpu,
                   first_frame_ms=first_ms, import_ms=import_ms, sweep=sweep,
                   reference_samples=args.reference, agree_pct=agree_pct,
                   validity_differs_pct=validity_pct, ours_ms=args.ours_ms, failed=failed)
