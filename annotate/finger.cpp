@@ -704,7 +704,8 @@ void FingerLabeler::Evaluate(const AngleTask& task, bool push, const RotatedMaps
   const double half_open_cells = jaws_.max_opening_m / (2 * h);
   const double footprint_cells = (jaws_.max_opening_m + jaws_.thickness_m) / (2 * h);
   const double quantum = options_.level_quantum_m;
-  const int rows_out = r.rows_out, rows_in = r.rows_in;
+  const int rows_out = r.rows_out;
+  const double half_w = jaws_.width_m / 2;
   std::unordered_map<uint64_t, ExactResult> cache;
   cache.reserve(4096);
   std::vector<Ray> rays;
@@ -788,10 +789,16 @@ void FingerLabeler::Evaluate(const AngleTask& task, bool push, const RotatedMaps
           top[side] = std::min<double>(top[side], dv);
           if (r.owner[idx] == px.id) {
             target_here = true;
-          } else {
-            foreign = true;
-            foreign_inside = foreign_inside || std::abs(j - J) <= rows_in;
+            continue;
           }
+          // Another surface: where its sample lies across the pad (exactly).
+          const int32_t src = r.source[idx];
+          if (src < 0) continue;
+          const double sx = m.x0 + (src % m.nx + 0.5) * h, sy = m.y0 + (src / m.nx + 0.5) * h;
+          const double across = std::abs(-sx * sn + sy * cs - Y);
+          if (across > half_w + h) continue;  // beside the pad, more than a cell away
+          foreign = true;
+          foreign_inside = foreign_inside || across <= half_w;
         }
         surely_foreign = surely_foreign || (foreign_inside && !target_here);
       }

@@ -103,8 +103,23 @@ bool PolygonMeetsDisc(const Polygon2& poly, double radius) {
 
 bool TriangleMeetsPart(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
                        const SweptPart& part) {
-  if (std::max({a.z(), b.z(), c.z()}) < part.z0 || std::min({a.z(), b.z(), c.z()}) > part.z1) {
+  const Eigen::Vector3d lo = a.cwiseMin(b).cwiseMin(c), hi = a.cwiseMax(b).cwiseMax(c);
+  if (hi.z() < part.z0 || lo.z() > part.z1) return false;
+  const bool box = part.shape == SweptPart::Shape::kBox;
+  const Eigen::Vector2d part_lo = box ? part.min : Eigen::Vector2d(-part.radius, -part.radius);
+  const Eigen::Vector2d part_hi = box ? part.max : Eigen::Vector2d(part.radius, part.radius);
+  // Cheap exact shortcuts first: bounding boxes apart, or a vertex inside the solid.
+  if (hi.x() < part_lo.x() || lo.x() > part_hi.x() || hi.y() < part_lo.y() ||
+      lo.y() > part_hi.y()) {
     return false;
+  }
+  for (const Eigen::Vector3d* v : {&a, &b, &c}) {
+    if (v->z() < part.z0 || v->z() > part.z1) continue;
+    if (box ? (v->x() >= part_lo.x() && v->x() <= part_hi.x() && v->y() >= part_lo.y() &&
+               v->y() <= part_hi.y())
+            : v->head<2>().squaredNorm() <= part.radius * part.radius) {
+      return true;
+    }
   }
   const Polygon2 poly = ClipToSlab(a, b, c, part.z0, part.z1);
   if (poly.n == 0) return false;
