@@ -181,7 +181,8 @@ void CheckPly(const std::string& path, uint64_t file_size) {
       PlyElement e;
       std::string count;
       words >> e.name >> count;
-      if (!ParseCount(count, &e.count)) fail(where + "element count '" + count + "' is not a number");
+      if (!ParseCount(count, &e.count))
+        fail(where + "element count '" + count + "' is not a number");
       if (e.count > kMaxElements) {
         fail(where + "declares " + count + " " + e.name + " elements, more than bingrasp reads");
       }
