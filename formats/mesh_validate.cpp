@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <assimp/Importer.hpp>
 #include <cerrno>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -95,10 +96,35 @@ bool ParseCount(const std::string& s, uint64_t* out) {
 struct PlyElement {
   std::string name;
   uint64_t count = 0;
-  uint64_t min_binary_bytes = 0;  // per element: scalars + list counts (lists may be empty)
-  uint64_t values = 0;            // per element: scalar and list-count values (ASCII)
-  std::vector<bool> is_list;      // per property
+  uint64_t min_binary_bytes = 0;        // per element: scalars + list counts (lists may be empty)
+  uint64_t values = 0;                  // per element: scalar and list-count values (ASCII)
+  std::vector<bool> is_list;            // per property
+  std::vector<std::string> type;        // per property: its type, or a list's item type
+  std::vector<std::string> count_type;  // per property: a list's count type ("" for scalars)
 };
+
+// One binary PLY value of `type` at `p` as a double (integers exactly up to 2^53).
+double PlyBinaryValue(const uint8_t* p, const std::string& type, bool big_endian) {
+  uint8_t b[8];
+  const int n = PlyTypeSize(type);
+  for (int i = 0; i < n; ++i) b[i] = big_endian ? p[n - 1 - i] : p[i];
+  auto as = [&](auto v) {
+    std::memcpy(&v, b, sizeof(v));
+    return static_cast<double>(v);
+  };
+  if (type == "char" || type == "int8") return as(int8_t{});
+  if (type == "uchar" || type == "uint8") return as(uint8_t{});
+  if (type == "short" || type == "int16") return as(int16_t{});
+  if (type == "ushort" || type == "uint16") return as(uint16_t{});
+  if (type == "int" || type == "int32") return as(int32_t{});
+  if (type == "uint" || type == "uint32") return as(uint32_t{});
+  if (type == "float" || type == "float32") return as(float{});
+  return as(double{});
+}
+
+bool IsPlyInteger(const std::string& t) {
+  return PlyTypeSize(t) > 0 && t.find("float") == std::string::npos && t != "double";
+}
 
 bool IsNumber(const std::string& t) {
   if (t.empty()) return false;
@@ -142,6 +168,56 @@ void CheckPlyAsciiBody(const std::string& path, size_t header_bytes,
           }
           if (!IsNumber(t)) throw InputError(path + ": " + where() + "'" + t + "' is not a number");
         }
+      }
+    }
+  }
+}
+
+// Binary PLY bodies are walked list by list: a list that runs past the end of the file or a
+// face index out of range makes assimp's binary reader abort (found by scripts/fuzz).
+void CheckPlyBinaryBody(const std::string& path, size_t header_bytes, uint64_t file_size,
+                        const std::vector<PlyElement>& elements, bool big_endian) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<uint8_t> body(file_size - header_bytes);
+  in.seekg(static_cast<std::streamoff>(header_bytes));
+  in.read(reinterpret_cast<char*>(body.data()), static_cast<std::streamsize>(body.size()));
+  if (!in) throw InputError(path + ": cannot read the PLY body");
+  uint64_t vertices = 0;
+  for (const auto& e : elements) {
+    if (e.name == "vertex") vertices = e.count;
+  }
+  size_t pos = 0;
+  for (const auto& e : elements) {
+    for (uint64_t i = 0; i < e.count; ++i) {
+      auto fail = [&](const std::string& what) {
+        throw InputError(path + ": PLY " + e.name + " " + std::to_string(i) + ": " + what);
+      };
+      for (size_t k = 0; k < e.is_list.size(); ++k) {
+        if (!e.is_list[k]) {
+          pos += PlyTypeSize(e.type[k]);
+          if (pos > body.size()) fail("the file ends early");
+          continue;
+        }
+        const size_t count_size = PlyTypeSize(e.count_type[k]);
+        if (pos + count_size > body.size()) fail("the file ends early");
+        const double n = PlyBinaryValue(body.data() + pos, e.count_type[k], big_endian);
+        pos += count_size;
+        if (!(n >= 0 && n <= 1000000 && n == std::floor(n))) fail("list length is not a count");
+        if (e.name == "face" && n < 3) fail("has fewer than 3 corners");
+        const size_t item_size = PlyTypeSize(e.type[k]);
+        if (n * item_size > body.size() - pos) fail("its list runs past the end of the file");
+        if (e.name == "face") {
+          if (!IsPlyInteger(e.type[k])) fail("vertex indices are not integers");
+          for (size_t c = 0; c < static_cast<size_t>(n); ++c) {
+            const double idx =
+                PlyBinaryValue(body.data() + pos + c * item_size, e.type[k], big_endian);
+            if (!(idx >= 0 && idx < static_cast<double>(vertices))) {
+              fail("vertex index " + std::to_string(static_cast<long long>(idx)) +
+                   " is not in 0.." + std::to_string(vertices ? vertices - 1 : 0));
+            }
+          }
+        }
+        pos += static_cast<size_t>(n) * item_size;
       }
     }
   }
@@ -199,10 +275,14 @@ void CheckPly(const std::string& path, uint64_t file_size) {
           fail(where + "unknown list type '" + count_type + " " + item_type + "'");
         e.min_binary_bytes += PlyTypeSize(count_type);
         e.is_list.push_back(true);
+        e.type.push_back(item_type);
+        e.count_type.push_back(count_type);
       } else {
         if (!PlyTypeSize(type)) fail(where + "unknown property type '" + type + "'");
         e.min_binary_bytes += PlyTypeSize(type);
         e.is_list.push_back(false);
+        e.type.push_back(type);
+        e.count_type.push_back("");
       }
       e.values += 1;
     } else if (key != "comment" && key != "obj_info" && key != "ply" && !key.empty()) {
@@ -231,7 +311,11 @@ void CheckPly(const std::string& path, uint64_t file_size) {
          " bytes of data) but the file holds " + std::to_string(body) +
          " bytes after its header (truncated or corrupt)");
   }
-  if (format == "ascii") CheckPlyAsciiBody(path, header_bytes, elements);
+  if (format == "ascii") {
+    CheckPlyAsciiBody(path, header_bytes, elements);
+  } else {
+    CheckPlyBinaryBody(path, header_bytes, file_size, elements, format == "binary_big_endian");
+  }
 }
 
 // ---- STL ----

@@ -132,6 +132,39 @@ TEST(MeshFormats, PlyCountsCheckedBeforeParsing) {
   EXPECT_EQ(LoadMesh(dir.File("tetra.ply"), {}).num_triangles(), 4);
   WriteText(dir.File("notply.ply"), "solid cube\n");
   ExpectRefused(dir.File("notply.ply"), "not a PLY file");
+  // Binary bodies are walked too: a list running past the end of the file or an index out of
+  // range made assimp's binary reader abort (found by scripts/fuzz, kept in
+  // tests/fuzz/regressions/mesh). Good files load, in either byte order.
+  for (const bool big : {false, true}) {
+    SCOPED_TRACE(big ? "big endian" : "little endian");
+    auto put = [&](std::string* out, const void* v, size_t n) {
+      const char* c = static_cast<const char*>(v);
+      for (size_t i = 0; i < n; ++i) out->push_back(big ? c[n - 1 - i] : c[i]);
+    };
+    auto body = [&](int last_count, int32_t last_index) {
+      std::string b;
+      for (const float xyz : {0.f, 0.f, 0.f, .05f, 0.f, 0.f, 0.f, .05f, 0.f, 0.f, 0.f, .05f})
+        put(&b, &xyz, 4);
+      const int32_t faces[4][3] = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, last_index}};
+      for (int f = 0; f < 4; ++f) {
+        b.push_back(static_cast<char>(f == 3 ? last_count : 3));
+        for (int32_t i : faces[f]) put(&b, &i, 4);
+      }
+      return b;
+    };
+    const std::string head = std::string("ply\nformat ") +
+                             (big ? "binary_big_endian" : "binary_little_endian") +
+                             " 1.0\nelement vertex 4\n" + vertex_props +
+                             "element face 4\nproperty list uchar int vertex_indices\nend_header\n";
+    WriteText(dir.File("tetra_bin.ply"), head + body(3, 3));
+    EXPECT_EQ(LoadMesh(dir.File("tetra_bin.ply"), {}).num_triangles(), 4);
+    WriteText(dir.File("bin_long.ply"), head + body(122, 3));
+    ExpectRefused(dir.File("bin_long.ply"), "PLY face 3: its list runs past the end of the file");
+    WriteText(dir.File("bin_index.ply"), head + body(3, 7));
+    ExpectRefused(dir.File("bin_index.ply"), "PLY face 3: vertex index 7 is not in 0..3");
+    WriteText(dir.File("bin_corners.ply"), head + body(0, 3));
+    ExpectRefused(dir.File("bin_corners.ply"), "PLY face 3: has fewer than 3 corners");
+  }
 }
 
 TEST(MeshFormats, BinaryStlCountMustMatchSize) {
