@@ -59,6 +59,15 @@ struct HeightMap {
   int nx = 0, ny = 0;
   std::vector<float> depth;
   std::vector<uint16_t> owner;
+
+  // The closing direction c of a grid rotated by phi (RotatedMaps).
+  Eigen::Vector3d Closing(double phi) const { return e1 * std::cos(phi) + e2 * std::sin(phi); }
+  // Where cell `index`'s ray runs, in a grid rotated by (cos, sin) = (cs, sn): X along c, Y
+  // along b.
+  Eigen::Vector2d RotatedRay(int32_t index, double cs, double sn) const {
+    const double x = x0 + (index % nx + 0.5) * h, y = y0 + (index / nx + 0.5) * h;
+    return {x * cs + y * sn, -x * sn + y * cs};
+  }
 };
 
 // A height map resampled on a grid rotated by phi: X along c = cos e1 + sin e2, Y along
@@ -542,9 +551,9 @@ FingerLabeler::Footprint FingerLabeler::ScanFootprint(const RotatedMaps& r, doub
       if (r.depth[row + I] > tip) continue;
       const int32_t src = r.source[row + I];
       if (src < 0) continue;
-      const double x = m.x0 + (src % m.nx + 0.5) * m.h, y = m.y0 + (src / m.nx + 0.5) * m.h;
-      const double out_along = side * (x * cs + y * sn - X);  // from the grasp axis outwards
-      const double across = -x * sn + y * cs - Y;
+      const Eigen::Vector2d ray = m.RotatedRay(src, cs, sn);
+      const double out_along = side * (ray.x() - X);  // from the grasp axis outwards
+      const double across = ray.y() - Y;
       const double ex = std::max({inner - out_along, out_along - outer, 0.0});
       const double ey = std::max(std::abs(across) - half_w, 0.0);
       if (ex == 0.0 && ey == 0.0) return Footprint::kBlocked;
@@ -556,7 +565,7 @@ FingerLabeler::Footprint FingerLabeler::ScanFootprint(const RotatedMaps& r, doub
 
 bool FingerLabeler::FingersDescendClear(const ObjectPixel& px, double phi, double d) const {
   const HeightMap& m = map_;
-  const Eigen::Vector3d c = m.e1 * std::cos(phi) + m.e2 * std::sin(phi);
+  const Eigen::Vector3d c = m.Closing(phi);
   Eigen::Matrix3d frame;
   frame << c, m.a.cross(c), m.a;
   const double inner = jaws_.max_opening_m / 2, outer = inner + jaws_.thickness_m;
@@ -576,7 +585,7 @@ bool FingerLabeler::FingersDescendClear(const ObjectPixel& px, double phi, doubl
 bool FingerLabeler::PadsCloseOnTargetOnly(const ObjectPixel& px, double phi, double d, double X,
                                           const ExactResult& exact) const {
   const HeightMap& m = map_;
-  const Eigen::Vector3d c = m.e1 * std::cos(phi) + m.e2 * std::sin(phi);
+  const Eigen::Vector3d c = m.Closing(phi);
   // Prisms along c: x across the jaw width (b), y along the approach (a), z along c.
   Eigen::Matrix3d frame;
   frame << m.a.cross(c), m.a, c;
@@ -794,8 +803,7 @@ void FingerLabeler::Evaluate(const AngleTask& task, bool push, const RotatedMaps
           // Another surface: where its sample lies across the pad (exactly).
           const int32_t src = r.source[idx];
           if (src < 0) continue;
-          const double sx = m.x0 + (src % m.nx + 0.5) * h, sy = m.y0 + (src / m.nx + 0.5) * h;
-          const double across = std::abs(-sx * sn + sy * cs - Y);
+          const double across = std::abs(m.RotatedRay(src, cs, sn).y() - Y);
           if (across > half_w + h) continue;  // beside the pad, more than a cell away
           foreign = true;
           foreign_inside = foreign_inside || across <= half_w;

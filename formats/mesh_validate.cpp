@@ -73,13 +73,22 @@ void CheckFileKind(const std::string& path) {
 
 // ---- PLY ----
 
-int PlyTypeSize(const std::string& t) {
-  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
-  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
-  if (t == "int" || t == "uint" || t == "int32" || t == "uint32" || t == "float" || t == "float32")
-    return 4;
-  if (t == "double" || t == "float64") return 8;
-  return 0;
+// A PLY scalar type, resolved once from its header name.
+struct PlyType {
+  int size = 0;  // bytes; 0: not a PLY type name
+  bool is_signed = false, is_float = false;
+};
+
+PlyType PlyTypeOf(const std::string& t) {
+  if (t == "char" || t == "int8") return {1, true, false};
+  if (t == "uchar" || t == "uint8") return {1, false, false};
+  if (t == "short" || t == "int16") return {2, true, false};
+  if (t == "ushort" || t == "uint16") return {2, false, false};
+  if (t == "int" || t == "int32") return {4, true, false};
+  if (t == "uint" || t == "uint32") return {4, false, false};
+  if (t == "float" || t == "float32") return {4, true, true};
+  if (t == "double" || t == "float64") return {8, true, true};
+  return {};
 }
 
 bool ParseCount(const std::string& s, uint64_t* out) {
@@ -96,34 +105,30 @@ bool ParseCount(const std::string& s, uint64_t* out) {
 struct PlyElement {
   std::string name;
   uint64_t count = 0;
-  uint64_t min_binary_bytes = 0;        // per element: scalars + list counts (lists may be empty)
-  uint64_t values = 0;                  // per element: scalar and list-count values (ASCII)
-  std::vector<bool> is_list;            // per property
-  std::vector<std::string> type;        // per property: its type, or a list's item type
-  std::vector<std::string> count_type;  // per property: a list's count type ("" for scalars)
+  uint64_t min_binary_bytes = 0;    // per element: scalars + list counts (lists may be empty)
+  uint64_t values = 0;              // per element: scalar and list-count values (ASCII)
+  std::vector<bool> is_list;        // per property
+  std::vector<PlyType> type;        // per property: its type, or a list's item type
+  std::vector<PlyType> count_type;  // per property: a list's count type (size 0: scalar)
 };
 
 // One binary PLY value of `type` at `p` as a double (integers exactly up to 2^53).
-double PlyBinaryValue(const uint8_t* p, const std::string& type, bool big_endian) {
+double PlyBinaryValue(const uint8_t* p, const PlyType& type, bool big_endian) {
   uint8_t b[8];
-  const int n = PlyTypeSize(type);
-  for (int i = 0; i < n; ++i) b[i] = big_endian ? p[n - 1 - i] : p[i];
+  for (int i = 0; i < type.size; ++i) b[i] = big_endian ? p[type.size - 1 - i] : p[i];
   auto as = [&](auto v) {
     std::memcpy(&v, b, sizeof(v));
     return static_cast<double>(v);
   };
-  if (type == "char" || type == "int8") return as(int8_t{});
-  if (type == "uchar" || type == "uint8") return as(uint8_t{});
-  if (type == "short" || type == "int16") return as(int16_t{});
-  if (type == "ushort" || type == "uint16") return as(uint16_t{});
-  if (type == "int" || type == "int32") return as(int32_t{});
-  if (type == "uint" || type == "uint32") return as(uint32_t{});
-  if (type == "float" || type == "float32") return as(float{});
-  return as(double{});
-}
-
-bool IsPlyInteger(const std::string& t) {
-  return PlyTypeSize(t) > 0 && t.find("float") == std::string::npos && t != "double";
+  if (type.is_float) return type.size == 4 ? as(float{}) : as(double{});
+  switch (type.size) {
+    case 1:
+      return type.is_signed ? as(int8_t{}) : as(uint8_t{});
+    case 2:
+      return type.is_signed ? as(int16_t{}) : as(uint16_t{});
+    default:
+      return type.is_signed ? as(int32_t{}) : as(uint32_t{});
+  }
 }
 
 bool IsNumber(const std::string& t) {
@@ -194,20 +199,20 @@ void CheckPlyBinaryBody(const std::string& path, size_t header_bytes, uint64_t f
       };
       for (size_t k = 0; k < e.is_list.size(); ++k) {
         if (!e.is_list[k]) {
-          pos += PlyTypeSize(e.type[k]);
+          pos += e.type[k].size;
           if (pos > body.size()) fail("the file ends early");
           continue;
         }
-        const size_t count_size = PlyTypeSize(e.count_type[k]);
+        const size_t count_size = e.count_type[k].size;
         if (pos + count_size > body.size()) fail("the file ends early");
         const double n = PlyBinaryValue(body.data() + pos, e.count_type[k], big_endian);
         pos += count_size;
         if (!(n >= 0 && n <= 1000000 && n == std::floor(n))) fail("list length is not a count");
         if (e.name == "face" && n < 3) fail("has fewer than 3 corners");
-        const size_t item_size = PlyTypeSize(e.type[k]);
+        const size_t item_size = e.type[k].size;
         if (n * item_size > body.size() - pos) fail("its list runs past the end of the file");
         if (e.name == "face") {
-          if (!IsPlyInteger(e.type[k])) fail("vertex indices are not integers");
+          if (e.type[k].is_float) fail("vertex indices are not integers");
           for (size_t c = 0; c < static_cast<size_t>(n); ++c) {
             const double idx =
                 PlyBinaryValue(body.data() + pos + c * item_size, e.type[k], big_endian);
@@ -271,18 +276,20 @@ void CheckPly(const std::string& path, uint64_t file_size) {
       if (type == "list") {
         std::string count_type, item_type;
         words >> count_type >> item_type;
-        if (!PlyTypeSize(count_type) || !PlyTypeSize(item_type))
+        const PlyType count = PlyTypeOf(count_type), item = PlyTypeOf(item_type);
+        if (!count.size || !item.size)
           fail(where + "unknown list type '" + count_type + " " + item_type + "'");
-        e.min_binary_bytes += PlyTypeSize(count_type);
+        e.min_binary_bytes += count.size;
         e.is_list.push_back(true);
-        e.type.push_back(item_type);
-        e.count_type.push_back(count_type);
+        e.type.push_back(item);
+        e.count_type.push_back(count);
       } else {
-        if (!PlyTypeSize(type)) fail(where + "unknown property type '" + type + "'");
-        e.min_binary_bytes += PlyTypeSize(type);
+        const PlyType scalar = PlyTypeOf(type);
+        if (!scalar.size) fail(where + "unknown property type '" + type + "'");
+        e.min_binary_bytes += scalar.size;
         e.is_list.push_back(false);
-        e.type.push_back(type);
-        e.count_type.push_back("");
+        e.type.push_back(scalar);
+        e.count_type.push_back(PlyType{});
       }
       e.values += 1;
     } else if (key != "comment" && key != "obj_info" && key != "ply" && !key.empty()) {

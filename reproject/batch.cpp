@@ -1,7 +1,5 @@
 #include "reproject/batch.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>

@@ -53,13 +53,6 @@ void WriteRawPng(const std::string& path, const Raster<T>& r) {
   if (!ok) throw WorkError(path + ": cannot write PNG");
 }
 
-void WriteTextFile(const std::string& path, const std::string& text) {
-  std::ofstream f(path, std::ios::binary);
-  f << text;
-  f.close();
-  if (!f) throw WorkError(path + ": cannot write file");
-}
-
 double Share(int64_t part, int64_t whole) { return whole > 0 ? double(part) / double(whole) : 0.0; }
 
 ClassCounts CountClasses(const Raster<uint8_t>& r) {
@@ -617,9 +610,9 @@ void CommitOutputs(const ReprojectOptions& options, const std::string& staging,
                    const ReprojectReport& report, std::vector<ViewRecord>&& views) {
   const std::string json = ReportJson(report);
   if (options.write_images) {
-    WriteTextFile((fs::path(staging) / "config.yaml").string(), report.config_yaml);
+    WriteFileAtomic((fs::path(staging) / "config.yaml").string(), report.config_yaml);
     if (options.report_path.empty())
-      WriteTextFile((fs::path(staging) / "report.json").string(), json);
+      WriteFileAtomic((fs::path(staging) / "report.json").string(), json);
   }
   if (!options.hdf5_path.empty()) {
     SceneRecord scene;
