@@ -13,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <sstream>
 
@@ -325,6 +326,31 @@ void CheckPly(const std::string& path, uint64_t file_size) {
   }
 }
 
+// ---- COLLADA ----
+
+// Every count="N" attribute (arrays, accessors, primitives) is at most the file's size: each
+// counted value takes at least one byte of text. assimp's reader allocates what a count
+// declares first: count="1299...9" ran it out of memory (found by scripts/fuzz).
+void CheckDae(const std::string& path, uint64_t file_size) {
+  if (ReadHead(path, 4096).find("<COLLADA") == std::string::npos)
+    throw InputError(path + ": not a COLLADA file (no <COLLADA> element at its start)");
+  std::ifstream in(path, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string key = "count=\"";
+  for (size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + 1)) {
+    const size_t begin = at + key.size(), end = text.find('"', begin);
+    uint64_t n = 0;
+    const std::string value = text.substr(begin, end == std::string::npos ? 20 : end - begin);
+    if (!ParseCount(value, &n) || n > file_size) {
+      const size_t line = 1 + std::count(text.begin(), text.begin() + at, '\n');
+      throw InputError(path + ": COLLADA line " + std::to_string(line) + ": count=\"" +
+                       value.substr(0, 20) + (value.size() > 20 ? "..." : "") +
+                       "\" is not a count this " + std::to_string(file_size) +
+                       "-byte file can hold (truncated or corrupt)");
+    }
+  }
+}
+
 // ---- STL ----
 
 void CheckStl(const std::string& path, uint64_t file_size) {
@@ -489,8 +515,7 @@ void CheckMeshFile(const std::string& path, std::vector<std::string>* warnings) 
     if (b >= head.size() || head[b] != '{')
       throw InputError(path + ": not a glTF file (JSON object expected)");
   } else if (ext == ".dae") {
-    if (ReadHead(path, 4096).find("<COLLADA") == std::string::npos)
-      throw InputError(path + ": not a COLLADA file (no <COLLADA> element at its start)");
+    CheckDae(path, size);
   }
 }
 

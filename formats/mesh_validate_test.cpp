@@ -83,6 +83,14 @@ TEST(MeshFormats, OnlyTestedFormatsReachAssimp) {
   ExpectRefused(dir.File("fake.gltf"), "not a glTF file");
   WriteText(dir.File("fake.dae"), "{\"asset\": 1}");
   ExpectRefused(dir.File("fake.dae"), "not a COLLADA file");
+  // A count larger than the file could hold ran assimp's COLLADA reader out of memory (found by
+  // scripts/fuzz, kept in tests/fuzz/regressions/mesh); the valid cube of mesh_test still loads.
+  WriteText(dir.File("huge.dae"),
+            "<?xml version=\"1.0\"?>\n<COLLADA version=\"1.4.1\">\n<library_geometries>"
+            "<geometry id=\"g\"><mesh><source id=\"p\">\n<float_array id=\"pa\" "
+            "count=\"129999999999\">0 0 0</float_array></source></mesh></geometry>"
+            "</library_geometries></COLLADA>\n");
+  ExpectRefused(dir.File("huge.dae"), "COLLADA line 4: count=\"129999999999\" is not a count");
   for (const auto& e : SupportedMeshExtensions()) EXPECT_EQ(e[0], '.');
 }
 
