@@ -42,7 +42,8 @@ struct PhysicsRecord {
   double simulated_time_s = 0.0;
   // Measured on the render meshes (not Bullet's proxies): the deepest point of an object
   // inside another object, the floor or a wall, and the largest distance of an object from
-  // everything else (floating). Reported only: not a settle criterion.
+  // everything else (floating), after the render-mesh rest (gen/mesh_contact.h) if it is on;
+  // `settled` requires both within physics.settle_mesh_tolerance_m when that is > 0.
   double max_penetration_m = 0.0;
   double max_float_m = 0.0;
   int removed_objects = 0;  // ended outside the bin or on a wall top

@@ -29,6 +29,7 @@
 #include "formats/error.h"
 #include "formats/random.h"
 #include "gen/physics.h"
+#include "geometry/surface_query.h"
 
 namespace bingrasp {
 namespace {
@@ -110,6 +111,7 @@ Points MakePart(const Points& points, const PhysicsOptions& options) {
 struct IndexedMesh {
   Points positions;
   std::vector<std::array<int, 3>> triangles;
+  std::vector<int> vertex_of_input;  // input mesh vertex -> merged vertex
 };
 
 // Merges vertices that share a grid cell of size `cell_m` (0: exact duplicates only) and drops
@@ -147,6 +149,7 @@ IndexedMesh ClusterVertices(const TriangleMesh& mesh, double cell_m) {
     remap[i] = it->second;
   }
   IndexedMesh out;
+  out.vertex_of_input = remap;
   out.positions.resize(sums.size());
   for (size_t i = 0; i < sums.size(); ++i) out.positions[i] = (sums[i] / counts[i]).cast<float>();
   std::set<std::array<int, 3>> seen;
@@ -174,7 +177,8 @@ IndexedMesh SimplifyForDecomposition(const TriangleMesh& mesh, int max_triangles
   return ClusterVertices(mesh, size_m / 8);
 }
 
-std::vector<Points> Decompose(const TriangleMesh& mesh, const PhysicsOptions& options) {
+std::vector<Points> Decompose(const TriangleMesh& mesh, const SurfaceQuery& surface,
+                              const PhysicsOptions& options) {
   IndexedMesh simple = SimplifyForDecomposition(mesh, options.decomposition_max_triangles);
   std::vector<HACD::Vec3<HACD::Real>> points;
   points.reserve(simple.positions.size());
@@ -199,12 +203,51 @@ std::vector<Points> Decompose(const TriangleMesh& mesh, const PhysicsOptions& op
   hacd.SetAddFacesPoints(false);
   std::vector<Points> parts;
   if (!hacd.Compute()) return parts;
-  for (size_t c = 0; c < hacd.GetNClusters(); ++c) {
-    std::vector<HACD::Vec3<HACD::Real>> ch_points(hacd.GetNPointsCH(c));
-    std::vector<HACD::Vec3<long>> ch_triangles(hacd.GetNTrianglesCH(c));
-    if (ch_points.size() < 4 || !hacd.GetCH(c, ch_points.data(), ch_triangles.data())) continue;
-    Points part;
-    for (const auto& p : ch_points) part.emplace_back(p.X(), p.Y(), p.Z());
+  // Each part is the hull of the *input* vertices whose merged vertex lies on one of the
+  // part's triangles: hulls of the simplified mesh lie up to a grid cell inside the surface
+  // that is rendered, and a pile resting on them sinks into each other's render meshes.
+  const size_t num_clusters = hacd.GetNClusters();
+  const long* partition = hacd.GetPartition();
+  std::vector<std::vector<int>> clusters_of_vertex(simple.positions.size());
+  for (size_t t = 0; t < simple.triangles.size(); ++t) {
+    const long c = partition[t];
+    if (c < 0 || static_cast<size_t>(c) >= num_clusters) continue;
+    for (int v : simple.triangles[t]) {
+      auto& list = clusters_of_vertex[v];
+      if (std::find(list.begin(), list.end(), c) == list.end()) list.push_back(static_cast<int>(c));
+    }
+  }
+  // HACD's clusters are surface patches, and the hull of a patch on a rounded side is a thin
+  // lens: parts like that leave the object hollow, and a neighbour's part slips inside (on
+  // YCB scans, render meshes 10 mm into each other while Bullet saw no part deeper than
+  // 2 mm in another). Each patch vertex also brings the point where a ray from it straight
+  // into the mesh leaves it again: the part reaches through the object's thickness (a mug's
+  // wall part still ends at the inner wall, its cavity stays open).
+  const Eigen::Vector3f extent = mesh.bbox_max_m() - mesh.bbox_min_m();
+  const float reach = extent.norm();
+  std::vector<Eigen::Vector3f> through(mesh.positions_m.size());
+  std::vector<char> has_through(mesh.positions_m.size(), 0);
+  for (size_t i = 0; i < mesh.positions_m.size(); ++i) {
+    const Eigen::Vector3f n = mesh.normals[i];
+    if (!(n.squaredNorm() > 0.5f)) continue;
+    const Eigen::Vector3f start = mesh.positions_m[i];
+    const float eps = 1e-5f * (1.0f + reach);
+    const float t = surface.FirstHit(start, -n, eps, reach);
+    if (!std::isfinite(t)) continue;
+    // Only through the object itself: an inward normal would send the ray across a gap.
+    if (!surface.Inside(start - 0.5f * t * n)) continue;
+    through[i] = start - t * n;
+    has_through[i] = 1;
+  }
+  std::vector<Points> members(num_clusters);
+  for (size_t i = 0; i < mesh.positions_m.size(); ++i) {
+    for (int c : clusters_of_vertex[simple.vertex_of_input[i]]) {
+      members[c].push_back(mesh.positions_m[i]);
+      if (has_through[i]) members[c].push_back(through[i]);
+    }
+  }
+  for (const Points& part : members) {
+    if (part.size() < 4) continue;
     Points made = MakePart(part, options);
     if (made.size() >= 4) parts.push_back(std::move(made));
   }
@@ -216,7 +259,7 @@ std::vector<Points> Decompose(const TriangleMesh& mesh, const PhysicsOptions& op
 std::string CacheParams(const Asset& asset, const PhysicsOptions& o) {
   char text[256];
   std::snprintf(text, sizeof(text),
-                "hacd1 metres_per_unit=%.17g max_parts=%d max_vertices=%d max_triangles=%d "
+                "hacd3 metres_per_unit=%.17g max_parts=%d max_vertices=%d max_triangles=%d "
                 "margin_m=%.17g",
                 asset.spec.metres_per_unit, o.decomposition_max_parts, o.hull_max_vertices,
                 o.decomposition_max_triangles, o.collision_margin_m);
@@ -331,9 +374,58 @@ void SetExtents(CollisionModel* model) {
   }
   model->bounding_radius_m = radius;
   model->min_half_extent_m = 0.5 * (hi - lo).minCoeff();
+  model->max_half_extent_m = 0.5 * (hi - lo).maxCoeff();
+  Points all;
+  for (const auto& part : model->parts_in_object_m) all.insert(all.end(), part.begin(), part.end());
+  btConvexHullComputer hull;
+  const double box_m3 = (hi - lo).prod();
+  model->box_fill =
+      ComputeHull(all, 0.0, &hull) && box_m3 > 0 ? std::min(1.0, HullVolume(hull) / box_m3) : 0.0;
+}
+
+// See physics.h. Exact: distance to each part's hull surface, inside test, minus the margin.
+double MeshOutsideProxyImpl(const Points& mesh_vertices, const std::vector<Points>& parts,
+                            double margin_m) {
+  std::vector<std::unique_ptr<SurfaceQuery>> hulls;
+  for (const Points& part : parts) {
+    btConvexHullComputer hull;
+    if (!ComputeHull(part, 0.0, &hull)) continue;
+    TriangleMesh mesh;
+    for (int i = 0; i < hull.vertices.size(); ++i) {
+      mesh.positions_m.emplace_back(hull.vertices[i].x(), hull.vertices[i].y(),
+                                    hull.vertices[i].z());
+    }
+    for (int f = 0; f < hull.faces.size(); ++f) {
+      const btConvexHullComputer::Edge* first = &hull.edges[hull.faces[f]];
+      const int a = first->getSourceVertex();
+      const btConvexHullComputer::Edge* e = first->getNextEdgeOfFace();
+      while (e->getTargetVertex() != a) {
+        mesh.triangles.emplace_back(a, e->getSourceVertex(), e->getTargetVertex());
+        e = e->getNextEdgeOfFace();
+      }
+    }
+    hulls.push_back(std::make_unique<SurfaceQuery>(mesh));
+  }
+  double worst = 0.0;
+  for (const auto& v : mesh_vertices) {
+    double best = 1e30;
+    for (const auto& hull : hulls) {
+      if (hull->Inside(v)) {
+        best = 0;
+        break;
+      }
+      best = std::min<double>(best, hull->Distance(v, 1.0f) - margin_m);
+    }
+    worst = std::max(worst, best);
+  }
+  return worst;
 }
 
 }  // namespace
+
+double MeshOutsideProxyM(const CollisionModel& model, const TriangleMesh& mesh, double margin_m) {
+  return MeshOutsideProxyImpl(mesh.positions_m, model.parts_in_object_m, margin_m);
+}
 
 CollisionLibrary CollisionLibrary::Build(const AssetLibrary& assets, const PhysicsOptions& options,
                                          int jobs, std::vector<std::string>* warnings) {
@@ -351,6 +443,7 @@ CollisionLibrary CollisionLibrary::Build(const AssetLibrary& assets, const Physi
     for (size_t i = next++; i < assets.assets.size(); i = next++) {
       const Asset& asset = assets.assets[i];
       CollisionModel& model = library.models[i];
+      auto surface = std::make_shared<const SurfaceQuery>(asset.mesh);
       SetBodyFrame(asset, &model);
       btConvexHullComputer full;
       double hull_volume = 0.0;
@@ -380,7 +473,7 @@ CollisionLibrary CollisionLibrary::Build(const AssetLibrary& assets, const Physi
             warn("collision cache entry " + path + " of '" + asset.spec.name +
                  "' is corrupt; recomputing it");
           }
-          model.parts_in_object_m = Decompose(asset.mesh, options);
+          model.parts_in_object_m = Decompose(asset.mesh, *surface, options);
           if (model.parts_in_object_m.empty()) {
             warn("convex decomposition of '" + asset.spec.name + "' failed; using its convex hull");
             model.kind = CollisionShape::kHull;
@@ -397,7 +490,7 @@ CollisionLibrary CollisionLibrary::Build(const AssetLibrary& assets, const Physi
         }
       }
       SetExtents(&model);
-      library.surfaces[i] = std::make_shared<SurfaceQuery>(asset.mesh);
+      library.surfaces[i] = surface;
     }
   };
   int threads =

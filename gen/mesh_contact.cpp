@@ -87,7 +87,8 @@ float DepthIn(const Placed& j, const SurfaceQuery& surface, const Eigen::Vector3
 // Pattern search on the sample's triangle for a deeper point (the depth is continuous and,
 // inside a convex region of j, concave along the triangle).
 float Refine(const Placed& i, const SurfaceQuery& surface_i, const Placed& j,
-             const SurfaceQuery& surface_j, const Sample& start, float depth, float step) {
+             const SurfaceQuery& surface_j, const Sample& start, float depth, float step,
+             Eigen::Vector3f* deepest) {
   float b1 = start.b1, b2 = start.b2;
   static const float kDirs[6][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, -1}, {-1, 1}};
   for (int round = 0; round < 24 && step > 1e-4f; ++round) {
@@ -105,7 +106,71 @@ float Refine(const Placed& i, const SurfaceQuery& surface_i, const Placed& j,
     }
     if (!improved) step *= 0.5f;
   }
+  *deepest = OnTriangle(i, surface_i, start.triangle, b1, b2);
   return depth;
+}
+
+// Object i's surface against object j's: the deepest point of i inside j (refined on its
+// triangle) and the smallest sampled distance, searched up to `gap_cap`.
+struct PairContact {
+  float overlap = 0.0f;                               // depth of the deepest point of i inside j
+  Eigen::Vector3f deepest = Eigen::Vector3f::Zero();  // that point (world)
+  Eigen::Vector3f exit = Eigen::Vector3f::Zero();     // j's surface point nearest to it
+  float gap = 0.0f;                                   // 0 when overlapping
+  float lift = 0.0f;  // with `up`: how far i must move along up for its samples to leave j
+};
+
+PairContact MeasurePair(const Placed& pi, const SurfaceQuery& surface_i, const Placed& pj,
+                        const SurfaceQuery& surface, float search, float gap_cap, float spacing,
+                        const Eigen::Vector3f* up = nullptr) {
+  PairContact out;
+  out.gap = gap_cap;
+  Eigen::AlignedBox3f near_j = pj.box;
+  near_j.min().array() -= search;
+  near_j.max().array() += search;
+  if (!near_j.intersects(pi.box)) return out;
+  const Eigen::Matrix4f& m = pj.mesh_from_world;
+  const float s = pj.scale;
+  int deepest = -1;
+  for (int k = 0; k < static_cast<int>(pi.samples.size()); ++k) {
+    const Eigen::Vector3f& v = pi.samples[k].world;
+    if (!near_j.contains(v)) continue;
+    const Eigen::Vector3f q = m.topLeftCorner<3, 3>() * v + m.topRightCorner<3, 1>();
+    if (pj.box.contains(v) && surface.Inside(q)) {
+      const float d = surface.Distance(q, std::numeric_limits<float>::infinity());
+      if (std::isfinite(d) && d * s > out.overlap) {
+        out.overlap = d * s;
+        deepest = k;
+      }
+      out.gap = 0.0f;
+      if (up) {  // the way out of j along `up`: its first crossing from inside
+        const Eigen::Vector3f dir = (m.topLeftCorner<3, 3>() * *up).normalized();
+        const float t = surface.FirstHit(q, dir, 0.0f, std::numeric_limits<float>::infinity());
+        out.lift = std::max(out.lift, std::isfinite(t) ? t * s : 1e30f);
+      }
+    } else if (out.gap > 0.0f) {
+      const float d = surface.Distance(q, out.gap / s);
+      if (std::isfinite(d)) out.gap = std::min(out.gap, d * s);
+    }
+  }
+  if (deepest < 0) return out;
+  const Sample& start = pi.samples[deepest];
+  const Eigen::Vector3i& tri = surface_i.triangles()[start.triangle];
+  const float longest = std::max({(pi.world[tri[1]] - pi.world[tri[0]]).norm(),
+                                  (pi.world[tri[2]] - pi.world[tri[1]]).norm(),
+                                  (pi.world[tri[0]] - pi.world[tri[2]]).norm()});
+  const int cells = std::clamp(static_cast<int>(std::ceil(longest / spacing)), 1, 64);
+  out.overlap = Refine(pi, surface_i, pj, surface, start, out.overlap,
+                       0.5f / static_cast<float>(cells), &out.deepest);
+  Eigen::Vector3f closest;
+  const Eigen::Vector3f q = m.topLeftCorner<3, 3>() * out.deepest + m.topRightCorner<3, 1>();
+  if (std::isfinite(surface.Distance(q, std::numeric_limits<float>::infinity(), &closest))) {
+    out.exit = pj.world_from_mesh.topLeftCorner<3, 3>() * closest +
+               pj.world_from_mesh.topRightCorner<3, 1>();
+  } else {
+    out.exit = out.deepest;
+  }
+  return out;
 }
 
 }  // namespace
@@ -151,45 +216,12 @@ MeshContacts MeasureMeshContacts(const std::vector<PlacedSurface>& objects, cons
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < n; ++j) {
       if (i == j) continue;
-      Eigen::AlignedBox3f near_j = placed[j].box;
-      near_j.min().array() -= search;
-      near_j.max().array() += search;
-      if (!near_j.intersects(placed[i].box)) continue;
-      const SurfaceQuery& surface = *objects[j].surface;
-      const Eigen::Matrix4f& m = placed[j].mesh_from_world;
-      const float s = placed[j].scale;
-      float overlap = 0.0f;
-      int deepest = -1;
       // Any distance between i and j bounds both floats: search up to the larger of the two.
-      float gap = static_cast<float>(std::max(out.float_m[i], out.float_m[j]));
-      for (int k = 0; k < static_cast<int>(placed[i].samples.size()); ++k) {
-        const Eigen::Vector3f& v = placed[i].samples[k].world;
-        if (!near_j.contains(v)) continue;
-        const Eigen::Vector3f q = m.topLeftCorner<3, 3>() * v + m.topRightCorner<3, 1>();
-        if (placed[j].box.contains(v) && surface.Inside(q)) {
-          const float d = surface.Distance(q, std::numeric_limits<float>::infinity());
-          if (std::isfinite(d) && d * s > overlap) {
-            overlap = d * s;
-            deepest = k;
-          }
-          gap = 0.0f;
-        } else if (gap > 0.0f) {
-          const float d = surface.Distance(q, gap / s);
-          if (std::isfinite(d)) gap = std::min(gap, d * s);
-        }
-      }
-      if (deepest >= 0) {
-        const Sample& start = placed[i].samples[deepest];
-        const Eigen::Vector3i& tri = objects[i].surface->triangles()[start.triangle];
-        const float longest =
-            std::max({(placed[i].world[tri[1]] - placed[i].world[tri[0]]).norm(),
-                      (placed[i].world[tri[2]] - placed[i].world[tri[1]]).norm(),
-                      (placed[i].world[tri[0]] - placed[i].world[tri[2]]).norm()});
-        const int cells = std::clamp(
-            static_cast<int>(std::ceil(longest / static_cast<float>(sample_spacing_m))), 1, 64);
-        overlap = Refine(placed[i], *objects[i].surface, placed[j], surface, start, overlap,
-                         0.5f / static_cast<float>(cells));
-      }
+      const float gap_cap = static_cast<float>(std::max(out.float_m[i], out.float_m[j]));
+      const PairContact c =
+          MeasurePair(placed[i], *objects[i].surface, placed[j], *objects[j].surface, search,
+                      gap_cap, static_cast<float>(sample_spacing_m));
+      const float overlap = c.overlap, gap = c.gap;
       out.float_m[i] = std::min<double>(out.float_m[i], gap);
       out.float_m[j] = std::min<double>(out.float_m[j], gap);
       out.depth_m[i] = std::max<double>(out.depth_m[i], overlap);
@@ -205,6 +237,203 @@ MeshContacts MeasureMeshContacts(const std::vector<PlacedSurface>& objects, cons
         (out.deepest_object < 0 || out.depth_m[i] > out.depth_m[out.deepest_object])) {
       out.deepest_object = i;
     }
+  }
+  return out;
+}
+
+namespace {
+
+void Translate(Placed* p, const Eigen::Vector3f& t) {
+  for (auto& v : p->world) v += t;
+  for (auto& sample : p->samples) sample.world += t;
+  p->box.translate(t);
+  p->world_from_mesh.topRightCorner<3, 1>() += t;
+  p->mesh_from_world.topRightCorner<3, 1>() -= p->mesh_from_world.topLeftCorner<3, 3>() * t;
+}
+
+}  // namespace
+
+MeshSeparation SeparateMeshes(std::vector<PlacedSurface>* objects, const BinRecord& bin,
+                              double tolerance_m, double max_shift_m, int max_passes,
+                              double float_search_m, double sample_spacing_m) {
+  const int n = static_cast<int>(objects->size());
+  const float spacing = static_cast<float>(sample_spacing_m);
+  const float tol = static_cast<float>(tolerance_m);
+  const float search = static_cast<float>(float_search_m);
+  std::vector<Placed> placed;
+  placed.reserve(n);
+  for (const auto& o : *objects) placed.push_back(Place(o, spacing));
+  std::vector<Eigen::Vector3f> shift(n, Eigen::Vector3f::Zero());
+  const Eigen::Matrix4f world_from_bin = bin.world_from_bin.cast<float>();
+  const Eigen::Matrix3f bin_axes = world_from_bin.topLeftCorner<3, 3>();
+  const Eigen::Matrix4f bin_from_world = bin.world_from_bin.inverse().cast<float>();
+  const float hx = 0.5f * static_cast<float>(bin.inner_size_m.x());
+  const float hy = 0.5f * static_cast<float>(bin.inner_size_m.y());
+  const float wall_h = static_cast<float>(bin.inner_size_m.z());
+  const Eigen::Vector3f up = bin_axes.col(2);
+  auto in_bin = [&](const Eigen::Vector3f& v) -> Eigen::Vector3f {
+    return bin_from_world.topLeftCorner<3, 3>() * v + bin_from_world.topRightCorner<3, 1>();
+  };
+  auto move = [&](int i, const Eigen::Vector3f& t) {
+    Translate(&placed[i], t);
+    shift[i] += t;
+  };
+  // Pair moves stop at max_shift_m from where the simulation left an object: farther, and
+  // it would no longer be the pile the simulation made (the overlap stays, and is reported).
+  auto may_move = [&](int i, const Eigen::Vector3f& t) {
+    return (shift[i] + t).norm() <= static_cast<float>(max_shift_m);
+  };
+  // Floor and walls, exact on the vertices; true if it moved.
+  auto push_out_of_bin = [&](int i) {
+    float below = 0.0f, x_lo = 0.0f, x_hi = 0.0f, y_lo = 0.0f, y_hi = 0.0f;
+    for (const auto& v : placed[i].world) {
+      const Eigen::Vector3f b = in_bin(v);
+      below = std::max(below, -b.z());
+      if (b.z() >= wall_h) continue;
+      x_hi = std::max(x_hi, b.x() - hx);
+      x_lo = std::max(x_lo, -hx - b.x());
+      y_hi = std::max(y_hi, b.y() - hy);
+      y_lo = std::max(y_lo, -hy - b.y());
+    }
+    Eigen::Vector3f t_in_bin(0, 0, 0);
+    if (below > tol) t_in_bin.z() = below;
+    if (x_hi > tol || x_lo > tol) t_in_bin.x() = x_lo - x_hi;
+    if (y_hi > tol || y_lo > tol) t_in_bin.y() = y_lo - y_hi;
+    if (t_in_bin.isZero()) return false;
+    move(i, bin_axes * t_in_bin);
+    return true;
+  };
+  // Bottom object first: the ones under it have been placed when it comes.
+  auto order = [&]() {
+    std::vector<int> ids(n);
+    for (int i = 0; i < n; ++i) ids[i] = i;
+    std::vector<float> bottom(n);
+    for (int i = 0; i < n; ++i) bottom[i] = placed[i].box.min().dot(Eigen::Vector3f::UnitZ());
+    std::stable_sort(ids.begin(), ids.end(), [&](int a, int b) { return bottom[a] < bottom[b]; });
+    return ids;
+  };
+  auto centre_height = [&](int i) { return in_bin(placed[i].box.center()).z(); };
+
+  // Straight down from i's samples to the floor or the first object surface (capped at
+  // `limit`), and whether anything (walls included) is within the tolerance of i.
+  auto drop_distance = [&](int i, float limit) {
+    float drop = limit;
+    for (const auto& sample : placed[i].samples) drop = std::min(drop, in_bin(sample.world).z());
+    const Placed& pi = placed[i];
+    for (int j = 0; j < n && drop > 0.0f; ++j) {
+      const Placed& pj = placed[j];
+      if (j == i || pj.box.min().z() > pi.box.max().z()) continue;
+      Eigen::AlignedBox2f j_xy(pj.box.min().head<2>(), pj.box.max().head<2>());
+      if (!j_xy.intersects(Eigen::AlignedBox2f(pi.box.min().head<2>(), pi.box.max().head<2>()))) {
+        continue;
+      }
+      const SurfaceQuery& sj = *(*objects)[j].surface;
+      const Eigen::Matrix3f r = pj.mesh_from_world.topLeftCorner<3, 3>();
+      const Eigen::Vector3f down_in_j = (r * -up).normalized();
+      for (const auto& sample : pi.samples) {
+        if (!j_xy.contains(sample.world.head<2>()) || sample.world.z() < pj.box.min().z()) continue;
+        const Eigen::Vector3f q = r * sample.world + pj.mesh_from_world.topRightCorner<3, 1>();
+        const float t = sj.FirstHit(q, down_in_j, 0.0f, drop / pj.scale);
+        if (std::isfinite(t)) drop = std::min(drop, t * pj.scale);
+      }
+    }
+    return std::max(0.0f, drop);
+  };
+  auto floats = [&](int i) {
+    float gap = search;
+    for (const auto& v : placed[i].world) {
+      const Eigen::Vector3f b = in_bin(v);
+      gap = std::min(gap, std::max(0.0f, b.z()));
+      if (b.z() < wall_h)
+        gap = std::min(gap, std::max(0.0f, std::min(hx - std::abs(b.x()), hy - std::abs(b.y()))));
+    }
+    for (int j = 0; j < n && gap > tol; ++j) {
+      if (j == i) continue;
+      gap = std::min(gap, MeasurePair(placed[i], *(*objects)[i].surface, placed[j],
+                                      *(*objects)[j].surface, search, gap, spacing)
+                              .gap);
+    }
+    return gap > tol;
+  };
+
+  MeshSeparation out;
+  std::vector<char> moved(n, 1);  // what this pass must re-measure: all, then what moved
+  for (int pass = 0; pass < max_passes; ++pass) {
+    out.passes = pass + 1;
+    std::vector<char> moved_now(n, 0);
+    const std::vector<int> ids = order();
+    for (size_t k = 0; k < ids.size(); ++k) {
+      const int i = ids[k];
+      if (push_out_of_bin(i)) moved_now[i] = 1;
+      for (size_t l = 0; l < k; ++l) {  // each pair once, with what lies lower
+        const int j = ids[l];
+        if (!(moved[i] || moved[j] || moved_now[i] || moved_now[j])) continue;
+        const int upper = centre_height(i) >= centre_height(j) ? i : j;
+        const int lower = upper == i ? j : i;
+        const Eigen::Vector3f down = -up;
+        const PairContact a = MeasurePair(placed[upper], *(*objects)[upper].surface, placed[lower],
+                                          *(*objects)[lower].surface, 0.0f, 0.0f, spacing, &up);
+        const PairContact b = MeasurePair(placed[lower], *(*objects)[lower].surface, placed[upper],
+                                          *(*objects)[upper].surface, 0.0f, 0.0f, spacing, &down);
+        const float depth = std::max(a.overlap, b.overlap);
+        if (depth <= tol) continue;
+        // Resting on it (rising 1.5x the depth and 0.5 mm at most frees it): the upper
+        // object rises until every sample is out (2 % more, or rounding leaves the highest
+        // point on the surface for the next pass to find).
+        const float lift = std::max(a.lift, b.lift);
+        if (lift <= 1.5f * depth + 0.0005f) {
+          if (!may_move(upper, 1.02f * lift * up)) continue;
+          move(upper, 1.02f * lift * up);
+          moved_now[upper] = 1;
+          continue;
+        }
+        // Side by side: both move apart along the deepest point's way out (along the line
+        // between their box centres, across gravity, where that way is shorter than 0.3x the
+        // depth), half the depth each; the floor and walls push back.
+        Eigen::Vector3f apart = a.overlap >= b.overlap ? Eigen::Vector3f(a.exit - a.deepest)
+                                                       : Eigen::Vector3f(b.deepest - b.exit);
+        if (apart.norm() < 0.3f * depth) {
+          apart = placed[upper].box.center() - placed[lower].box.center();
+          apart -= apart.dot(up) * up;
+        }
+        const Eigen::Vector3f t = 0.51f * depth * apart.normalized();
+        if (!may_move(upper, t) || !may_move(lower, -t)) continue;
+        move(upper, t);
+        move(lower, -t);
+        push_out_of_bin(upper);
+        push_out_of_bin(lower);
+        moved_now[upper] = moved_now[lower] = 1;
+      }
+    }
+    // Floating, checked where something moved: lowered onto the first surface below.
+    for (int i : order()) {
+      bool near_moved = moved[i] || moved_now[i];
+      for (int j = 0; j < n && !near_moved; ++j) {
+        Eigen::AlignedBox3f near_j = placed[j].box;
+        near_j.min().array() -= search;
+        near_j.max().array() += search;
+        near_moved = (moved[j] || moved_now[j]) && near_j.intersects(placed[i].box);
+      }
+      if (!near_moved || !floats(i)) continue;
+      const float drop = drop_distance(i, search);
+      if (drop > tol && may_move(i, -drop * up)) {
+        move(i, -drop * up);
+        moved_now[i] = 1;
+      }
+    }
+    bool any = false;
+    for (int i = 0; i < n; ++i) any = any || moved_now[i];
+    moved = moved_now;
+    if (!any) {
+      out.converged = true;
+      break;
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    if (shift[i].isZero()) continue;
+    (*objects)[i].world_from_mesh.topRightCorner<3, 1>() += shift[i].cast<double>();
+    out.moved_objects++;
+    out.max_shift_m = std::max<double>(out.max_shift_m, shift[i].norm());
   }
   return out;
 }

@@ -43,4 +43,34 @@ struct MeshContacts {
 MeshContacts MeasureMeshContacts(const std::vector<PlacedSurface>& objects, const BinRecord& bin,
                                  double float_search_m = 0.02, double sample_spacing_m = 0.002);
 
+// What SeparateMeshes moved.
+struct MeshSeparation {
+  double max_shift_m = 0.0;  // longest total translation of one object
+  int moved_objects = 0;
+  int passes = 0;          // contact passes run (each re-measures what moved)
+  bool converged = false;  // the last pass found nothing beyond the tolerance
+};
+
+// Moves the objects (translations of world_from_mesh only, no turns) until their render
+// meshes rest on each other as the simulated proxies do on theirs: no object deeper than
+// `tolerance_m` in the floor, a wall or another object, and none floating more than
+// `tolerance_m` above what is under it. Each pass, bottom object first (lowest box bottom):
+//  - floor and walls: the object is pushed out by its deepest vertex (exact);
+//  - a pair, one resting on the other: the upper object (higher box centre) rises until
+//    each overlapping sample has left the other mesh (rays straight up / down);
+//  - a pair side by side (rising would take more than 1.5x the depth and 0.5 mm): both move
+//    apart along the deepest point's way out of the other (its nearest surface point), half
+//    the depth each, then the floor and walls push back;
+//  - floating: an object farther than the tolerance from everything (floor, walls, objects)
+//    is lowered straight down onto the first surface its samples meet below.
+// Later passes re-measure only pairs with an object that moved. A pair move or a drop that
+// would take an object more than `max_shift_m` from where it started is not made (that is
+// no longer the pile the simulation made: the overlap or gap stays, and is measured), and a
+// pile that needs more than max_passes is left as the last pass leaves it (converged
+// false). Deterministic.
+MeshSeparation SeparateMeshes(std::vector<PlacedSurface>* objects, const BinRecord& bin,
+                              double tolerance_m = 0.0005, double max_shift_m = 0.02,
+                              int max_passes = 20, double float_search_m = 0.02,
+                              double sample_spacing_m = 0.002);
+
 }  // namespace bingrasp

@@ -112,5 +112,77 @@ TEST(MeshContactTest, BoxOnTheFloorTouchesAndBoxAboveItFloats) {
   EXPECT_NEAR(c.max_overlap_m, 0.0, 1e-5);
 }
 
+// SeparateMeshes: a pile of cubes whose depths and gaps are known, and where each must go.
+TEST(MeshSeparationTest, StackIsLiftedFloaterLoweredAndWallLetGo) {
+  SurfaceQuery cube(MakeBox({0.1, 0.1, 0.1}));
+  BinRecord bin;
+  bin.inner_size_m = {0.6, 0.4, 0.25};
+  bin.world_from_bin.setIdentity();
+  // A 0.5 mm into the floor; B on A, 3 mm into it; C 6 mm above the floor, alone; D 2 mm
+  // into the +x wall, on the floor.
+  std::vector<PlacedSurface> objects = {
+      At(cube, {0, 0, 0.0495}), At(cube, {0.01, 0.02, 0.0495 + 0.097}),
+      At(cube, {-0.2, 0.1, 0.056}), At(cube, {0.3 + 0.002 - 0.05, -0.12, 0.05})};
+  const double tol = 0.0005;
+  const MeshSeparation sep = SeparateMeshes(&objects, bin, tol);
+  EXPECT_TRUE(sep.converged);
+  auto position = [&](int i) {
+    return Eigen::Vector3d(objects[i].world_from_mesh.col(3).head<3>());
+  };
+  EXPECT_NEAR(position(0).z(), 0.05, 2e-5);                   // out of the floor, no farther
+  EXPECT_NEAR(position(1).z() - position(0).z(), 0.1, 1e-4);  // resting on A
+  EXPECT_NEAR(position(1).x(), 0.01, 1e-9);                   // straight up
+  EXPECT_NEAR(position(1).y(), 0.02, 1e-9);
+  EXPECT_NEAR(position(2).z(), 0.05, 1e-4);  // lowered onto the floor
+  EXPECT_NEAR(position(3).x(), 0.25, 2e-5);  // out of the wall
+  EXPECT_NEAR(position(3).z(), 0.05, 1e-9);
+  const MeshContacts c = MeasureMeshContacts(objects, bin);
+  EXPECT_LE(c.max_overlap_m, tol);
+  EXPECT_LE(c.max_floor_m, tol);
+  EXPECT_LE(c.max_wall_m, tol);
+  EXPECT_LE(c.max_float_m, tol);
+  EXPECT_EQ(sep.moved_objects, 4);
+  EXPECT_NEAR(sep.max_shift_m, 0.006, 1e-4);  // C, lowered 6 mm (B rose 3.5)
+}
+
+// Side by side on the floor, 3 mm into each other: they part across gravity, half each;
+// wedged against a wall, the other one takes it all. A turned box resting its edge 3 mm in
+// a face is lifted out without turning.
+TEST(MeshSeparationTest, SideBySidePartAndAnEdgeInAFaceRises) {
+  SurfaceQuery cube(MakeBox({0.1, 0.1, 0.1}));
+  const double tol = 0.0005;
+  std::vector<PlacedSurface> objects = {At(cube, {-0.05, 0, 0.05}), At(cube, {0.047, 0, 0.05})};
+  MeshSeparation sep = SeparateMeshes(&objects, BigBin(), tol);
+  EXPECT_TRUE(sep.converged);
+  MeshContacts c = MeasureMeshContacts(objects, BigBin());
+  EXPECT_LE(c.max_overlap_m, tol);
+  EXPECT_NEAR(objects[0].world_from_mesh(2, 3), 0.05, 1e-9);
+  EXPECT_NEAR(objects[1].world_from_mesh(2, 3), 0.05, 1e-9);
+  EXPECT_NEAR(objects[1].world_from_mesh(0, 3) - objects[0].world_from_mesh(0, 3), 0.1, 1e-3);
+
+  BinRecord bin;
+  bin.inner_size_m = {0.3, 0.3, 0.25};
+  bin.world_from_bin.setIdentity();
+  objects = {At(cube, {0.1, 0, 0.05}), At(cube, {0.003, 0.01, 0.05})};  // 0 against +x wall
+  sep = SeparateMeshes(&objects, bin, tol);
+  EXPECT_TRUE(sep.converged);
+  c = MeasureMeshContacts(objects, bin);
+  EXPECT_LE(c.max_overlap_m, tol);
+  EXPECT_LE(c.max_wall_m, tol);
+
+  const Eigen::Matrix3d turn =
+      Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const double half_diagonal = 0.05 * std::sqrt(2.0);
+  objects = {At(cube, {0, 0, 0.05}), At(cube, {0.01, 0, 0.1 + half_diagonal - 0.003}, turn)};
+  sep = SeparateMeshes(&objects, BigBin(), tol);
+  EXPECT_TRUE(sep.converged);
+  EXPECT_NEAR(objects[1].world_from_mesh(2, 3), 0.1 + half_diagonal, 1e-4);
+  const Eigen::Matrix3d r = objects[1].world_from_mesh.topLeftCorner<3, 3>();
+  EXPECT_TRUE(r.isApprox(turn));
+  c = MeasureMeshContacts(objects, BigBin());
+  EXPECT_LE(c.max_overlap_m, tol);
+  EXPECT_LE(c.max_float_m, tol);
+}
+
 }  // namespace
 }  // namespace bingrasp

@@ -83,6 +83,12 @@ void PhysicsOptions::Declare(OptionTable* t) {
   t->Add("static_rolling_friction", &static_rolling_friction,
          "rolling friction lever arm (m) during the static check")
       .Range(0.0, 1.0);
+  t->Add("mesh_separation_m", &mesh_separation_m,
+         "render meshes moved apart until no overlap or float exceeds this (0 = off)")
+      .Range(0.0, 0.01);
+  t->Add("settle_mesh_tolerance_m", &settle_mesh_tolerance_m,
+         "settled: render-mesh overlap and float at most this (0 = not a criterion)")
+      .Range(0.0, 0.1);
   t->Add("spawn_clearance_m", &spawn_clearance_m, "gap below each spawn wave").Range(0.0, 1.0);
   t->Add("wave_size", &wave_size, "objects dropped together").Range(1, 1000);
   t->Add("wave_interval_s", &wave_interval_s, "simulated time between waves").Range(0.0, 60.0);
@@ -93,8 +99,12 @@ void PhysicsOptions::Declare(OptionTable* t) {
       .Range(1e-4, 0.02);
   t->Add("linear_damping", &linear_damping, "velocity damping, 1/s").Range(0.0, 1.0);
   t->Add("angular_damping", &angular_damping, "angular velocity damping, 1/s").Range(0.0, 1.0);
-  t->Add("rolling_friction", &rolling_friction, "lever arm (m) of rolling resistance")
+  t->Add("rolling_friction", &rolling_friction,
+         "lever arm (m) of rolling resistance of objects that can roll")
       .Range(0.0, 1.0);
+  t->Add("flat_sided_box_fill", &flat_sided_box_fill,
+         "proxies filling this much of their principal box roll with static_rolling_friction")
+      .Range(0.0, 1.01);
   t->Add("sleep_after_s", &sleep_after_s, "a body calm this long sleeps until something hits it")
       .Range(0.0, 60.0);
   t->Add("inertia_scale", &inertia_scale, "inertia multiplier: steadies small light objects")
@@ -186,6 +196,7 @@ struct Body {
   double scale = 1.0;  // jitter on top of the asset mesh (metres)
   double mass_kg = 0.0;
   double radius_m = 0.0;
+  double rolling_m = 0.0;  // rolling friction lever while the pile forms
   std::unique_ptr<btCollisionShape> shape;
   std::vector<std::unique_ptr<btCollisionShape>> children;
   std::unique_ptr<btRigidBody> body;
@@ -203,6 +214,12 @@ class World {
     // Two friction directions with cached directions: without them piles creep for seconds.
     world_.getSolverInfo().m_solverMode |=
         SOLVER_USE_2_FRICTION_DIRECTIONS | SOLVER_ENABLE_FRICTION_DIRECTION_CACHING;
+    // Penetration is pushed out by split impulses at every depth (Bullet's default only
+    // beyond 40 mm), so resolving it adds no velocity: the Baumgarte push of shallow contacts
+    // kept piles jittering (20 objects, 12 scenes, calm within 8 s: YCB 83 % at 2.8 s per
+    // scene, samples 100 % at 0.9 s; Bullet's default erp2 0.2: YCB 83 % at 4.3 s).
+    world_.getSolverInfo().m_splitImpulsePenetrationThreshold = 1.0;
+    world_.getSolverInfo().m_erp2 = 0.8;
   }
   ~World() {
     for (auto& b : static_bodies_) world_.removeRigidBody(b.get());
@@ -367,8 +384,14 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
     btRigidBody::btRigidBodyConstructionInfo info(b.mass_kg, nullptr, b.shape.get(), inertia);
     info.m_friction = std::sqrt(assets.assets[pick].spec.friction);  // see AddStatic
     info.m_restitution = std::sqrt(assets.assets[pick].spec.restitution);
-    info.m_rollingFriction = po.rolling_friction;
-    info.m_spinningFriction = po.rolling_friction;
+    // A flat-sided object does not roll: rolling friction would only hold it on an edge or a
+    // corner (released later, it stays balanced there).
+    const bool boxy = model.box_fill >= po.flat_sided_box_fill &&
+                      model.min_half_extent_m >= 0.1 * model.max_half_extent_m;
+    b.rolling_m =
+        boxy ? std::min(po.rolling_friction, po.static_rolling_friction) : po.rolling_friction;
+    info.m_rollingFriction = b.rolling_m;
+    info.m_spinningFriction = b.rolling_m;
     info.m_linearDamping = po.linear_damping;
     info.m_angularDamping = po.angular_damping;
     info.m_linearSleepingThreshold = po.settle_linear_speed_m_s;
@@ -459,10 +482,10 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
   };
   // Rolling friction stops cans rolling for ever while a pile forms, but it would also
   // hold a box on its edge: the static check (and the fall after a failed one) goes without.
-  auto set_rolling_friction = [&](double lever_m) {
+  auto set_rolling_friction = [&](double lever_m) {  // < 0: each body's own
     for (Body& b : bodies) {
-      b.body->setRollingFriction(lever_m);
-      b.body->setSpinningFriction(lever_m);
+      b.body->setRollingFriction(lever_m < 0 ? b.rolling_m : lever_m);
+      b.body->setSpinningFriction(lever_m < 0 ? b.rolling_m : lever_m);
     }
   };
   // The static check: extra damping and rolling friction off, every body awake (a sleeping
@@ -516,7 +539,7 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
       if (!damped && check_start < 0 && next_spawn >= count &&
           now_s >= damping_clock_s + po.settle_damping_after_s) {
         set_damping(true);
-        set_rolling_friction(po.rolling_friction);
+        set_rolling_friction(-1.0);
       }
       world.world().stepSimulation(dt, 0, dt);
       ++step;
@@ -657,6 +680,13 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
     p.world_from_mesh.topLeftCorner<3, 3>() *= jitter;
     placed.push_back(p);
   }
+  if (po.mesh_separation_m > 0) {
+    out.separation = SeparateMeshes(&placed, bin, po.mesh_separation_m);
+    for (size_t i = 0; i < out.objects.size(); ++i) {
+      out.objects[i].world_from_object.topRightCorner<3, 1>() =
+          placed[i].world_from_mesh.topRightCorner<3, 1>();
+    }
+  }
   out.contacts = MeasureMeshContacts(placed, bin);
   for (size_t i = 0; i < out.objects.size(); ++i) {
     out.objects[i].penetration_m = out.contacts.depth_m[i];
@@ -665,8 +695,9 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
   const double penetration_m =
       std::max({out.contacts.max_overlap_m, out.contacts.max_floor_m, out.contacts.max_wall_m});
   out.static_rest = settled;
-  // Reported, not a settle criterion: Bullet's proxies decide how the pile rests.
-  out.physics.settled = settled;
+  out.physics.settled = settled && (po.settle_mesh_tolerance_m <= 0 ||
+                                    (penetration_m <= po.settle_mesh_tolerance_m &&
+                                     out.contacts.max_float_m <= po.settle_mesh_tolerance_m));
   out.physics.simulated_time_s = step * dt;
   out.physics.max_penetration_m = penetration_m;
   out.physics.max_float_m = out.contacts.max_float_m;

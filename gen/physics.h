@@ -88,6 +88,16 @@ struct PhysicsOptions {
   // Rolling friction lever (m) during the check: rolling_friction (0.01) would hold a box on
   // an edge 7 mm off balance; 0.001 only 0.7 mm off.
   double static_rolling_friction = 0.001;
+  // Render-mesh rest (gen/mesh_contact.h), off when 0: once Bullet's proxies rest, the
+  // render meshes are moved apart / lowered (translations only) until none is deeper than
+  // this in anything nor floats more than this. Off by default: it moves objects of 20-object
+  // piles by up to 15-20 mm, costs 1-2 s per scene, and leaves 25 % of YCB scenes and 42 %
+  // of sample scenes beyond 1 mm (measured with 0.0005: YCB max overlap 4.5 mm, 75 % within
+  // 1 mm; without it 0 % within 1 mm, max 8 mm).
+  double mesh_separation_m = 0.0;
+  // Settled also means (when > 0): measured on the render meshes, no overlap (objects,
+  // floor, walls) and no float beyond this. Off by default with the render-mesh rest.
+  double settle_mesh_tolerance_m = 0.0;
   double spawn_clearance_m = 0.02;  // gap between spawned objects and everything below
   int wave_size = 8;                // objects spawned together
   double wave_interval_s = 0.3;     // simulated time between waves
@@ -95,11 +105,18 @@ struct PhysicsOptions {
   // Bullet contact margin; hulls are shrunk by it so surfaces stay where the mesh is. 1 mm
   // leaves piles jittering for seconds, 2 mm settles them.
   double collision_margin_m = 0.002;
-  double linear_damping = 0.05;    // 1/s, Bullet's velocity damping
-  double angular_damping = 0.2;    // 1/s
-  double rolling_friction = 0.01;  // Bullet rolling friction (m), stops endless rolling
-  double sleep_after_s = 0.3;      // a body calm this long sleeps until something hits it
-  double inertia_scale = 2.0;      // inertia multiplier (>= 1) for stable small objects
+  double linear_damping = 0.05;  // 1/s, Bullet's velocity damping
+  double angular_damping = 0.2;  // 1/s
+  // Bullet rolling friction (m), stops endless rolling of round objects. Objects whose proxy
+  // fills at least flat_sided_box_fill of its principal box (boxes, not plates: thinnest
+  // side >= 0.1x the longest, or they rock for seconds on round neighbours) get
+  // static_rolling_friction instead: 0.01 held 8 of 40 dropped 100 x 70 x 50 mm boxes
+  // balanced on an edge or a corner, tilted 20-42 degrees (0 of 40 with 0.001; lowering it
+  // only once the box is calm leaves it balanced).
+  double rolling_friction = 0.01;
+  double flat_sided_box_fill = 0.9;
+  double sleep_after_s = 0.3;  // a body calm this long sleeps until something hits it
+  double inertia_scale = 2.0;  // inertia multiplier (>= 1) for stable small objects
   // Once the last wave has fallen for settle_damping_after_s, damping rises to these (1/s):
   // it drains the slow creep of a pile without changing where things can rest.
   double settle_damping_after_s = 1.0;
@@ -133,9 +150,17 @@ struct CollisionModel {
   Eigen::Vector3d principal_inertia_per_kg = Eigen::Vector3d::Zero();  // m^2 (I / mass)
   double bounding_radius_m = 0.0;  // largest distance of a part vertex from the COM
   double min_half_extent_m = 0.0;  // smallest half side of the parts' box in the body frame
+  double max_half_extent_m = 0.0;  // largest
   double volume_ratio = 1.0;       // mesh volume / convex hull volume
-  bool from_cache = false;         // decomposition read from the disk cache
+  // Proxy hull volume / its box along the principal axes: 1 for a box, pi/4 for a cylinder.
+  double box_fill = 0.0;
+  bool from_cache = false;  // decomposition read from the disk cache
 };
+
+// How far the vertices of `mesh` (the asset's render mesh, object frame) lie outside the
+// proxy Bullet simulates (each part's hull grown by `margin_m`): what two resting proxies
+// can hide of their meshes' overlap. Exact; about 0.1 s per 16k-triangle scan (benchmarks).
+double MeshOutsideProxyM(const CollisionModel& model, const TriangleMesh& mesh, double margin_m);
 
 // Collision models of every asset of a library (same order). Built once, then read-only and
 // shared by all workers.
@@ -160,19 +185,21 @@ struct SettledScene {
   std::vector<int> asset_of_object;  // library index of objects[i]
   BinRecord bin;
   PhysicsRecord physics;
-  double table_z_m = 0.0;    // world z of the table top
-  int sim_steps = 0;         // steps taken (for benchmarks)
-  MeshContacts contacts;     // render-mesh penetration and floating of `objects` (same order)
-  bool static_rest = false;  // Bullet's bodies rested through the undamped check
+  double table_z_m = 0.0;     // world z of the table top
+  int sim_steps = 0;          // steps taken (for benchmarks)
+  MeshContacts contacts;      // render-mesh penetration and floating of `objects` (same order)
+  MeshSeparation separation;  // what the render-mesh rest moved
+  bool static_rest = false;   // Bullet's bodies rested through the undamped check
 };
 
 // Samples a bin and objects for (seed, scene_index), drops the objects and simulates until
 // they settle or max_sim_time_s passes. Objects whose centre of mass ends outside the bin's
 // inner box (including on a wall top) are removed, counted, and the rest settled again.
-// `settled` in the result means: calm for settle_duration_s and then (if static_check_s > 0)
-// statically resting through the undamped check. max_penetration_m, max_float_m and each
-// object's penetration_m / float_m are measured on the render meshes (reported, not a
-// settle criterion).
+// Then the render meshes are separated (if mesh_separation_m > 0). `settled` in the result
+// means: calm for settle_duration_s, then (if static_check_s > 0) statically resting through
+// the undamped check, and (if settle_mesh_tolerance_m > 0) the render meshes within it.
+// max_penetration_m, max_float_m and each object's penetration_m / float_m are measured on
+// the render meshes after the separation.
 // `start_world_from_object` (tests): if given, its size is the object count and object i
 // starts at that pose (mesh frame in world) instead of a random drop.
 SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& collision,

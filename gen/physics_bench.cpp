@@ -3,7 +3,9 @@
 // settled; ratios against a single box dropped on the floor, measured in the same run.
 // Sets: procedural hulls and decompositions, samples/objects.yaml and the YCB scans
 // (tests/ycb-mini.yaml, run from the source folder). Penetration and gaps are measured on
-// the render meshes; "static" is the share that rested through the undamped check.
+// the render meshes after the render-mesh rest; "settled" includes their tolerance, "static"
+// is the share whose Bullet bodies rested (through the undamped check when it is on), and
+// "shift mm" the longest translation the render-mesh rest gave one object.
 //   bingrasp-bench-physics [--scenes K] [--objects MANIFEST] [--only SET] [--counts N...]
 //                          [--rss-loop N]
 #include <unistd.h>
@@ -48,6 +50,7 @@ struct Figures {
   double static_share = 0;        // Bullet rested through the undamped check
   double removed = 0;
   double worst_scene_ms = 0;
+  double max_shift_mm = 0;  // render-mesh rest: longest translation of one object
 };
 
 bool g_verbose = false;
@@ -67,18 +70,20 @@ Figures Run(const AssetLibrary& assets, const CollisionLibrary& lib, int count, 
     rested += scene.static_rest ? 1 : 0;
     f.max_overlap_mm = std::max(f.max_overlap_mm, scene.contacts.max_overlap_m * 1e3);
     f.max_float_mm = std::max(f.max_float_mm, scene.physics.max_float_m * 1e3);
+    f.max_shift_mm = std::max(f.max_shift_mm, scene.separation.max_shift_m * 1e3);
     if (g_verbose) {
       const MeshContacts& c = scene.contacts;
       auto name = [&](int i) { return i < 0 ? std::string("-") : scene.objects[i].name; };
       std::printf(
           "  scene %d: %s%s, %.2f s sim, %.0f ms; overlap %.2f floor %.2f wall %.2f mm "
-          "(deepest %s %.2f), gap %.2f mm (%s)\n",
+          "(deepest %s %.2f), gap %.2f mm (%s); mesh rest moved %d by <= %.2f mm in %d passes\n",
           s, scene.physics.settled ? "settled" : "NOT settled",
           scene.static_rest ? "" : " (moving)", scene.physics.simulated_time_s, 1e3 * (NowS() - s0),
           1e3 * c.max_overlap_m, 1e3 * c.max_floor_m, 1e3 * c.max_wall_m,
           name(c.deepest_object).c_str(),
           c.deepest_object < 0 ? 0.0 : 1e3 * c.depth_m[c.deepest_object], 1e3 * c.max_float_m,
-          name(c.widest_float_object).c_str());
+          name(c.widest_float_object).c_str(), scene.separation.moved_objects,
+          1e3 * scene.separation.max_shift_m, scene.separation.passes);
     }
     f.sim_s += scene.physics.simulated_time_s / scenes;
     f.max_penetration_mm = std::max(f.max_penetration_mm, scene.physics.max_penetration_m * 1e3);
@@ -166,9 +171,9 @@ int Main(int argc, char** argv) {
         sets.end());
   }
   // Penetration and gaps are measured on the render meshes (not Bullet's shapes).
-  std::printf("%-9s %5s %9s %9s %9s %8s %8s %7s %8s %8s %8s %7s %6s\n", "shapes", "objs", "wall ms",
-              "worst ms", "cpu ms", "x base", "settled", "static", "sim s", "pen mm", "gap mm",
-              "removed", "parts");
+  std::printf("%-9s %5s %9s %9s %9s %8s %8s %7s %8s %8s %8s %8s %7s %6s\n", "shapes", "objs",
+              "wall ms", "worst ms", "cpu ms", "x base", "settled", "static", "sim s", "pen mm",
+              "gap mm", "shift mm", "removed", "parts");
   AssetLibrary* rss_assets = nullptr;
   CollisionLibrary rss_lib;
   for (auto& set : sets) {
@@ -182,10 +187,10 @@ int Main(int argc, char** argv) {
       Figures f = Run(set.assets, lib, count, scenes, physics);
       // Ratios of CPU time: the machine may be shared, wall time varies with its load.
       std::printf(
-          "%-9s %5d %9.1f %9.1f %9.1f %8.1f %7.0f%% %6.0f%% %8.2f %8.2f %8.2f %7.2f %6.1f\n",
+          "%-9s %5d %9.1f %9.1f %9.1f %8.1f %7.0f%% %6.0f%% %8.2f %8.2f %8.2f %8.2f %7.2f %6.1f\n",
           set.name.c_str(), count, f.ms_per_scene, f.worst_scene_ms, f.cpu_ms_per_scene,
           f.cpu_ms_per_scene / base.cpu_ms_per_scene, 100 * f.settled_share, 100 * f.static_share,
-          f.sim_s, f.max_penetration_mm, f.max_float_mm, f.removed, parts);
+          f.sim_s, f.max_penetration_mm, f.max_float_mm, f.max_shift_mm, f.removed, parts);
       std::fflush(stdout);
     }
     std::printf("%-9s collision library built in %.2f s (%d decomposed)\n", set.name.c_str(),
@@ -196,10 +201,12 @@ int Main(int argc, char** argv) {
         const CollisionModel& m = lib.models[a];
         size_t vertices = 0;
         for (const auto& part : m.parts_in_object_m) vertices += part.size();
-        std::printf("  %-24s %-6s %2zu parts %5zu vertices\n",
-                    set.assets.assets[a].spec.name.c_str(),
-                    m.kind == CollisionShape::kHull ? "hull" : "decomp", m.parts_in_object_m.size(),
-                    vertices);
+        std::printf(
+            "  %-24s %-6s %2zu parts %5zu vertices, mesh %.2f mm outside\n",
+            set.assets.assets[a].spec.name.c_str(),
+            m.kind == CollisionShape::kHull ? "hull" : "decomp", m.parts_in_object_m.size(),
+            vertices,
+            1e3 * MeshOutsideProxyM(m, set.assets.assets[a].mesh, physics.collision_margin_m));
       }
     }
     if (set.name == "decomp") {

@@ -106,7 +106,8 @@ TEST(PhysicsTest, BoxRestsFlatOnTheFloorAtHalfItsHeight) {
   ASSERT_EQ(lib.models[0].kind, CollisionShape::kHull);
   ObjectSamplingOptions objects;
   objects.count_min = objects.count_max = 1;
-  for (int64_t scene_index = 0; scene_index < 3; ++scene_index) {
+  // 16 drops: with rolling friction 0.01 on boxes, 8 of 40 stayed balanced on an edge.
+  for (int64_t scene_index = 0; scene_index < 16; ++scene_index) {
     SettledScene scene = SimulateScene(assets, lib, BinOptions(), objects, physics, 7, scene_index);
     ASSERT_TRUE(scene.physics.settled);
     ASSERT_EQ(scene.objects.size(), 1u);
@@ -153,9 +154,27 @@ TEST(PhysicsTest, TwentySampleObjectsRestInsideTheBinAndMeshContactsAreMeasured)
   double deepest = 0.0;
   for (const SceneObject& o : scene.objects) deepest = std::max(deepest, o.penetration_m);
   EXPECT_DOUBLE_EQ(deepest, scene.physics.max_penetration_m);
-  // Settled is Bullet's static rest; the render-mesh figures are reported, not a criterion.
+  // By default settled is Bullet's rest; the render-mesh figures are reported.
   EXPECT_EQ(scene.physics.settled, scene.static_rest);
   EXPECT_TRUE(scene.physics.settled);
+  EXPECT_EQ(scene.separation.passes, 0);
+
+  // With the render-mesh rest on (and the tolerance a criterion), settled also means the
+  // render meshes are within it, and the independent check agrees with those figures.
+  physics.mesh_separation_m = 0.0005;
+  physics.settle_mesh_tolerance_m = 0.001;
+  scene = SimulateScene(assets, lib, BinOptions(), objects, physics, 11, 0);
+  EXPECT_TRUE(scene.static_rest);
+  const double tol = physics.settle_mesh_tolerance_m;
+  EXPECT_EQ(scene.physics.settled, scene.static_rest && scene.physics.max_penetration_m <= tol &&
+                                       scene.physics.max_float_m <= tol);
+  const meshcheck::Result after = meshcheck::Check(scene.objects, scene.bin, assets);
+  if (scene.physics.settled) {
+    EXPECT_LE(std::max({after.overlap_m, after.floor_m, after.wall_m}), tol + 1e-4)
+        << after.worst_overlap;
+  }
+  EXPECT_GT(scene.separation.moved_objects, 0);
+  EXPECT_LE(scene.separation.max_shift_m, 0.02 + 1e-6);
 }
 
 // A long box dropped onto one edge, nearly balanced (faces at 42 and 48 degrees): rolling
@@ -270,6 +289,62 @@ TEST(PhysicsTest, MugIsDecomposedAndTheCacheIsReused) {
   EXPECT_EQ(third.models[0].parts_in_object_m.size(), m.parts_in_object_m.size());
   ASSERT_EQ(warnings.size(), 1u);
   EXPECT_NE(warnings[0].find("corrupt"), std::string::npos) << warnings[0];
+}
+
+// HACD's clusters are surface patches; a part that is only a patch's hull is a thin lens, and
+// a neighbour's part slips deep into the object past it with a small push (YCB scans: render
+// meshes 10 mm into each other while Bullet saw no part deeper than 2 mm in another). The
+// banana scan's parts must reach through it (no part thinner than a third of its 36 mm),
+// fill its inside (every interior grid point within the proxy) and cover its surface.
+TEST(PhysicsTest, DecomposedPartsFillTheObjectNotJustItsSurface) {
+  const std::string manifest = SourceDir() + "/tests/ycb-mini.yaml";
+  const std::string banana =
+      SourceDir() + "/../shared/data/meshes/ycb-mini/011_banana/textured.obj";
+  if (!fs::exists(manifest) || !fs::exists(banana)) {
+    GTEST_SKIP() << "needs " << banana << " (../shared/data is missing)";
+  }
+  AssetLibrary assets;
+  for (auto& a : LoadAssets(LoadManifest(manifest)).assets) {
+    if (a.spec.name == "011_banana") assets.assets.push_back(a);
+  }
+  ASSERT_EQ(assets.assets.size(), 1u);
+  assets.assets[0].spec.collision = CollisionShape::kDecomposition;
+  TempDir cache("banana");
+  PhysicsOptions physics = TestPhysics(cache.str());
+  CollisionLibrary lib = CollisionLibrary::Build(assets, physics, 1);
+  ASSERT_EQ(lib.models[0].kind, CollisionShape::kDecomposition);
+  double thinnest_m = 1e30;  // width of a part across its thinnest direction (of 2,000)
+  for (const auto& part : lib.models[0].parts_in_object_m) {
+    for (int k = 0; k < 2000; ++k) {  // Fibonacci sphere directions
+      const double z = 1.0 - (k + 0.5) / 1000.0, r = std::sqrt(std::max(0.0, 1.0 - z * z));
+      const double phi = k * 2.399963229728653;
+      const Eigen::Vector3f d(r * std::cos(phi), r * std::sin(phi), z);
+      float lo_d = 1e30f, hi_d = -1e30f;
+      for (const auto& v : part) {
+        lo_d = std::min(lo_d, v.dot(d));
+        hi_d = std::max(hi_d, v.dot(d));
+      }
+      thinnest_m = std::min<double>(thinnest_m, hi_d - lo_d);
+    }
+  }
+  EXPECT_GE(thinnest_m, 0.012);
+  const TriangleMesh& mesh = assets.assets[0].mesh;
+  const SurfaceQuery& surface = *lib.surfaces[0];
+  TriangleMesh inside;  // interior grid points (positions only)
+  const Eigen::Vector3f lo = mesh.bbox_min_m(), hi = mesh.bbox_max_m();
+  for (float x = lo.x(); x < hi.x(); x += 0.004f) {
+    for (float y = lo.y(); y < hi.y(); y += 0.004f) {
+      for (float z = lo.z(); z < hi.z(); z += 0.004f) {
+        const Eigen::Vector3f p(x, y, z);
+        if (surface.Inside(p) && surface.Distance(p, 1.0f) > 0.002f)
+          inside.positions_m.push_back(p);
+      }
+    }
+  }
+  ASSERT_GT(inside.positions_m.size(), 500u);
+  EXPECT_LE(MeshOutsideProxyM(lib.models[0], inside, physics.collision_margin_m), 0.0005);
+  // And its surface: no vertex more than 1.5 mm outside (measured 1.09 mm).
+  EXPECT_LE(MeshOutsideProxyM(lib.models[0], mesh, physics.collision_margin_m), 0.0015);
 }
 
 }  // namespace

@@ -156,33 +156,39 @@ bool SurfaceQuery::Inside(const Eigen::Vector3f& p) const {
     int crossings = 0;
     float tnear = 0.0f;
     for (int guard = 0; guard < 10000; ++guard) {
-      RTCIntersectContext context;
-      rtcInitIntersectContext(&context);
-      RTCRayHit rh;
-      rh.ray.org_x = p.x();
-      rh.ray.org_y = p.y();
-      rh.ray.org_z = p.z();
-      rh.ray.dir_x = kDirs[d].x();
-      rh.ray.dir_y = kDirs[d].y();
-      rh.ray.dir_z = kDirs[d].z();
-      rh.ray.tnear = tnear;
-      rh.ray.tfar = std::numeric_limits<float>::infinity();
-      rh.ray.time = 0.0f;
-      rh.ray.mask = 0xFFFFFFFFu;
-      rh.ray.id = 0;
-      rh.ray.flags = 0;
-      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-      rtcIntersect1(impl_->scene, &context, &rh);
-      if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) break;
+      const float t = FirstHit(p, kDirs[d], tnear, std::numeric_limits<float>::infinity());
+      if (!std::isfinite(t)) break;
       ++crossings;
       // Step just past the hit: far enough that float rounding cannot find it again.
-      tnear = std::nextafter(rh.ray.tfar, std::numeric_limits<float>::infinity()) +
-              1e-7f * (1.0f + rh.ray.tfar);
+      tnear = std::nextafter(t, std::numeric_limits<float>::infinity()) + 1e-7f * (1.0f + t);
     }
     votes += crossings & 1;
   }
   return votes >= 2;
+}
+
+float SurfaceQuery::FirstHit(const Eigen::Vector3f& origin, const Eigen::Vector3f& dir, float t_min,
+                             float t_max) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRayHit rh;
+  rh.ray.org_x = origin.x();
+  rh.ray.org_y = origin.y();
+  rh.ray.org_z = origin.z();
+  rh.ray.dir_x = dir.x();
+  rh.ray.dir_y = dir.y();
+  rh.ray.dir_z = dir.z();
+  rh.ray.tnear = t_min;
+  rh.ray.tfar = t_max;
+  rh.ray.time = 0.0f;
+  rh.ray.mask = 0xFFFFFFFFu;
+  rh.ray.id = 0;
+  rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(impl_->scene, &context, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::numeric_limits<float>::infinity();
+  return rh.ray.tfar;
 }
 
 const std::vector<Eigen::Vector3f>& SurfaceQuery::vertices() const { return impl_->positions; }

@@ -29,6 +29,10 @@ class SurfaceQuery {
   // fixed, skew directions, majority vote (a ray through a shared edge or a small hole in a
   // scan flips one direction, not two). Thread-safe.
   bool Inside(const Eigen::Vector3f& p) const;
+  // Distance along the unit direction `dir` from `origin` to the first surface crossing
+  // beyond `t_min`, if below `t_max`; else +infinity. Thread-safe.
+  float FirstHit(const Eigen::Vector3f& origin, const Eigen::Vector3f& dir, float t_min,
+                 float t_max) const;
 
   // The mesh's vertices (its frame), triangles and bounding box.
   const std::vector<Eigen::Vector3f>& vertices() const;

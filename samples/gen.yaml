@@ -29,6 +29,10 @@ physics:
   static_check_s: 0              # then still this long with extra damping off (0 = no check;
   static_tolerance_m: 0.001      #   0.3 makes boxes fall off their edges but leaves 17-67 %
   static_rolling_friction: 0.001 #   of sample piles creeping): no point moving more than this
+  mesh_separation_m: 0           # > 0: then the render meshes are moved apart / lowered until
+                                 #   no overlap or float exceeds this (gen/mesh_contact.h; off:
+                                 #   moves piles 15-20 mm, +1-2 s per scene; see gen/physics.h)
+  settle_mesh_tolerance_m: 0     # > 0: settled also means render-mesh overlap and float <= this
   spawn_clearance_m: 0.02        # gap below each spawn wave
   wave_size: 8                   # objects dropped together
   wave_interval_s: 0.3           # simulated time between waves
@@ -37,6 +41,8 @@ physics:
   linear_damping: 0.05
   angular_damping: 0.2
   rolling_friction: 0.01         # lever arm (m) of rolling resistance: cans stop rolling
+  flat_sided_box_fill: 0.9       # boxes (proxy fills >= this of its box, not plates) roll
+                                 #   with static_rolling_friction: 0.01 held them on edges
   sleep_after_s: 0.3             # a body calm this long sleeps until something hits it
   inertia_scale: 2.0             # inertia multiplier: steadies small light objects
   settle_damping_after_s: 1.0    # after the last wave has fallen this long ...
