@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <assimp/Importer.hpp>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -328,6 +329,44 @@ void CheckPly(const std::string& path, uint64_t file_size) {
 
 // ---- COLLADA ----
 
+// The number lists (<float_array>, <int_array>, <p>, <vcount>, <v>) hold numbers only:
+// assimp's reader ran for minutes on a <p> holding "1PK\x03\x04" (found by scripts/fuzz).
+void CheckDaeNumberLists(const std::string& path, const std::string& text) {
+  struct List {
+    const char* tag;  // with the character that must follow it
+    bool real;        // floats, else integers
+  };
+  static const List kLists[] = {{"<float_array ", true}, {"<float_array>", true},
+                                {"<int_array ", false},  {"<int_array>", false},
+                                {"<p>", false},          {"<p ", false},
+                                {"<vcount>", false},     {"<v>", false}};
+  for (const List& list : kLists) {
+    const std::string tag = list.tag;
+    for (size_t at = text.find(tag); at != std::string::npos; at = text.find(tag, at + 1)) {
+      const size_t open_end = text.find('>', at);
+      if (open_end == std::string::npos) break;
+      const size_t close = text.find('<', open_end + 1);
+      const size_t end = close == std::string::npos ? text.size() : close;
+      for (size_t i = open_end + 1; i < end; ++i) {
+        const char c = text[i];
+        const bool ok = std::isdigit(static_cast<unsigned char>(c)) ||
+                        std::isspace(static_cast<unsigned char>(c)) || c == '-' || c == '+' ||
+                        (list.real && (c == '.' || c == 'e' || c == 'E'));
+        if (ok) continue;
+        const size_t line = 1 + std::count(text.begin(), text.begin() + i, '\n');
+        const std::string name = tag.substr(1, tag.find_first_of(" >") - 1);
+        throw InputError(path + ": COLLADA line " + std::to_string(line) + ": <" + name +
+                         "> holds a character that is not part of a number (" +
+                         (std::isprint(static_cast<unsigned char>(c))
+                              ? "'" + std::string(1, c) + "'"
+                              : "byte " + std::to_string(static_cast<unsigned char>(c))) +
+                         "): expected " + (list.real ? "numbers" : "integers") +
+                         " separated by spaces");
+      }
+    }
+  }
+}
+
 // Every count="N" attribute (arrays, accessors, primitives) is at most the file's size: each
 // counted value takes at least one byte of text. assimp's reader allocates what a count
 // declares first: count="1299...9" ran it out of memory (found by scripts/fuzz).
@@ -349,6 +388,7 @@ void CheckDae(const std::string& path, uint64_t file_size) {
                        "-byte file can hold (truncated or corrupt)");
     }
   }
+  CheckDaeNumberLists(path, text);
 }
 
 // ---- STL ----
