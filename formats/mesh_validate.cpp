@@ -333,33 +333,30 @@ void CheckPly(const std::string& path, uint64_t file_size) {
 // assimp's reader ran for minutes on a <p> holding "1PK\x03\x04" (found by scripts/fuzz).
 void CheckDaeNumberLists(const std::string& path, const std::string& text) {
   struct List {
-    const char* tag;  // with the character that must follow it
-    bool real;        // floats, else integers
+    const char* name;
+    bool real;  // floats, else integers
   };
-  static const List kLists[] = {{"<float_array ", true}, {"<float_array>", true},
-                                {"<int_array ", false},  {"<int_array>", false},
-                                {"<p>", false},          {"<p ", false},
-                                {"<vcount>", false},     {"<v>", false}};
+  static const List kLists[] = {
+      {"float_array", true}, {"int_array", false}, {"p", false}, {"vcount", false}, {"v", false}};
   for (const List& list : kLists) {
-    const std::string tag = list.tag;
+    const std::string tag = std::string("<") + list.name;
     for (size_t at = text.find(tag); at != std::string::npos; at = text.find(tag, at + 1)) {
-      const size_t open_end = text.find('>', at);
+      const size_t after = at + tag.size();
+      if (after >= text.size() || (text[after] != '>' && text[after] != ' ')) continue;
+      const size_t open_end = text.find('>', after);
       if (open_end == std::string::npos) break;
-      const size_t close = text.find('<', open_end + 1);
-      const size_t end = close == std::string::npos ? text.size() : close;
+      const size_t end = std::min(text.find('<', open_end + 1), text.size());
       for (size_t i = open_end + 1; i < end; ++i) {
-        const char c = text[i];
-        const bool ok = std::isdigit(static_cast<unsigned char>(c)) ||
-                        std::isspace(static_cast<unsigned char>(c)) || c == '-' || c == '+' ||
-                        (list.real && (c == '.' || c == 'e' || c == 'E'));
-        if (ok) continue;
+        const unsigned char c = static_cast<unsigned char>(text[i]);
+        if (std::isdigit(c) || std::isspace(c) || c == '-' || c == '+' ||
+            (list.real && (c == '.' || c == 'e' || c == 'E'))) {
+          continue;
+        }
         const size_t line = 1 + std::count(text.begin(), text.begin() + i, '\n');
-        const std::string name = tag.substr(1, tag.find_first_of(" >") - 1);
-        throw InputError(path + ": COLLADA line " + std::to_string(line) + ": <" + name +
-                         "> holds a character that is not part of a number (" +
-                         (std::isprint(static_cast<unsigned char>(c))
-                              ? "'" + std::string(1, c) + "'"
-                              : "byte " + std::to_string(static_cast<unsigned char>(c))) +
+        const std::string shown =
+            std::isprint(c) ? "'" + std::string(1, c) + "'" : "byte " + std::to_string(c);
+        throw InputError(path + ": COLLADA line " + std::to_string(line) + ": <" + list.name +
+                         "> holds a character that is not part of a number (" + shown +
                          "): expected " + (list.real ? "numbers" : "integers") +
                          " separated by spaces");
       }

@@ -85,19 +85,20 @@ TEST(MeshFormats, OnlyTestedFormatsReachAssimp) {
   ExpectRefused(dir.File("fake.dae"), "not a COLLADA file");
   // A count larger than the file could hold ran assimp's COLLADA reader out of memory (found by
   // scripts/fuzz, kept in tests/fuzz/regressions/mesh); the valid cube of mesh_test still loads.
+  // One mesh's <source> (from line 4 on) and primitives in an otherwise minimal file.
+  auto dae = [](const std::string& mesh) {
+    return "<?xml version=\"1.0\"?>\n<COLLADA version=\"1.4.1\">\n<library_geometries>"
+           "<geometry id=\"g\"><mesh><source id=\"p\">\n" +
+           mesh + "</mesh></geometry></library_geometries></COLLADA>\n";
+  };
   WriteText(dir.File("huge.dae"),
-            "<?xml version=\"1.0\"?>\n<COLLADA version=\"1.4.1\">\n<library_geometries>"
-            "<geometry id=\"g\"><mesh><source id=\"p\">\n<float_array id=\"pa\" "
-            "count=\"129999999999\">0 0 0</float_array></source></mesh></geometry>"
-            "</library_geometries></COLLADA>\n");
+            dae("<float_array id=\"pa\" count=\"129999999999\">0 0 0</float_array></source>"));
   ExpectRefused(dir.File("huge.dae"), "COLLADA line 4: count=\"129999999999\" is not a count");
   // A <p> index list holding bytes that are not numbers kept assimp's reader running for
   // minutes (found by scripts/fuzz, kept in tests/fuzz/regressions/mesh).
   WriteText(dir.File("letters.dae"),
-            "<?xml version=\"1.0\"?>\n<COLLADA version=\"1.4.1\">\n<library_geometries>"
-            "<geometry id=\"g\"><mesh><source id=\"p\">\n<float_array id=\"pa\" count=\"3\">"
-            "0 0.5 -1e-3</float_array></source>\n<triangles count=\"1\"><p>0 1PK 2</p>"
-            "</triangles></mesh></geometry></library_geometries></COLLADA>\n");
+            dae("<float_array id=\"pa\" count=\"3\">0 0.5 -1e-3</float_array></source>\n"
+                "<triangles count=\"1\"><p>0 1PK 2</p></triangles>"));
   ExpectRefused(dir.File("letters.dae"), "COLLADA line 5: <p> holds a character that is not");
   for (const auto& e : SupportedMeshExtensions()) EXPECT_EQ(e[0], '.');
 }

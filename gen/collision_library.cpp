@@ -20,6 +20,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -46,18 +47,24 @@ bool ComputeHull(const Points& points, double shrink_m, btConvexHullComputer* hu
   return hull->vertices.size() >= 4;
 }
 
-double HullVolume(const btConvexHullComputer& hull) {
-  double volume = 0.0;
+// The hull's faces fanned into triangles (vertex indices of hull.vertices).
+std::vector<Eigen::Vector3i> HullTriangles(const btConvexHullComputer& hull) {
+  std::vector<Eigen::Vector3i> triangles;
   for (int f = 0; f < hull.faces.size(); ++f) {
     const btConvexHullComputer::Edge* first = &hull.edges[hull.faces[f]];
-    const btVector3& a = hull.vertices[first->getSourceVertex()];
-    const btConvexHullComputer::Edge* e = first->getNextEdgeOfFace();
-    while (e->getTargetVertex() != first->getSourceVertex()) {
-      const btVector3& b = hull.vertices[e->getSourceVertex()];
-      const btVector3& c = hull.vertices[e->getTargetVertex()];
-      volume += a.dot(b.cross(c)) / 6.0;
-      e = e->getNextEdgeOfFace();
+    const int a = first->getSourceVertex();
+    for (const btConvexHullComputer::Edge* e = first->getNextEdgeOfFace();
+         e->getTargetVertex() != a; e = e->getNextEdgeOfFace()) {
+      triangles.emplace_back(a, e->getSourceVertex(), e->getTargetVertex());
     }
+  }
+  return triangles;
+}
+
+double HullVolume(const btConvexHullComputer& hull) {
+  double volume = 0.0;
+  for (const Eigen::Vector3i& t : HullTriangles(hull)) {
+    volume += hull.vertices[t[0]].dot(hull.vertices[t[1]].cross(hull.vertices[t[2]])) / 6.0;
   }
   return std::abs(volume);
 }
@@ -223,27 +230,22 @@ std::vector<Points> Decompose(const TriangleMesh& mesh, const SurfaceQuery& surf
   // 2 mm in another). Each patch vertex also brings the point where a ray from it straight
   // into the mesh leaves it again: the part reaches through the object's thickness (a mug's
   // wall part still ends at the inner wall, its cavity stays open).
-  const Eigen::Vector3f extent = mesh.bbox_max_m() - mesh.bbox_min_m();
-  const float reach = extent.norm();
-  std::vector<Eigen::Vector3f> through(mesh.positions_m.size());
-  std::vector<char> has_through(mesh.positions_m.size(), 0);
+  const float reach = (mesh.bbox_max_m() - mesh.bbox_min_m()).norm();
+  const float eps = 1e-5f * (1.0f + reach);
+  std::vector<std::optional<Eigen::Vector3f>> through(mesh.positions_m.size());
   for (size_t i = 0; i < mesh.positions_m.size(); ++i) {
     const Eigen::Vector3f n = mesh.normals[i];
     if (!(n.squaredNorm() > 0.5f)) continue;
     const Eigen::Vector3f start = mesh.positions_m[i];
-    const float eps = 1e-5f * (1.0f + reach);
     const float t = surface.FirstHit(start, -n, eps, reach);
-    if (!std::isfinite(t)) continue;
     // Only through the object itself: an inward normal would send the ray across a gap.
-    if (!surface.Inside(start - 0.5f * t * n)) continue;
-    through[i] = start - t * n;
-    has_through[i] = 1;
+    if (std::isfinite(t) && surface.Inside(start - 0.5f * t * n)) through[i] = start - t * n;
   }
   std::vector<Points> members(num_clusters);
   for (size_t i = 0; i < mesh.positions_m.size(); ++i) {
     for (int c : clusters_of_vertex[simple.vertex_of_input[i]]) {
       members[c].push_back(mesh.positions_m[i]);
-      if (has_through[i]) members[c].push_back(through[i]);
+      if (through[i]) members[c].push_back(*through[i]);
     }
   }
   for (const Points& part : members) {
@@ -359,7 +361,7 @@ void SetBodyFrame(const Asset& asset, CollisionModel* model) {
   model->object_from_body.topRightCorner<3, 1>() = mp.com_in_object;
 }
 
-void SetExtents(CollisionModel* model) {
+void SetExtents(const PhysicsOptions& options, CollisionModel* model) {
   Eigen::Matrix3d axes = model->object_from_body.topLeftCorner<3, 3>();
   Eigen::Vector3d com = model->object_from_body.topRightCorner<3, 1>();
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e30), hi = -lo;
@@ -374,40 +376,32 @@ void SetExtents(CollisionModel* model) {
   }
   model->bounding_radius_m = radius;
   model->min_half_extent_m = 0.5 * (hi - lo).minCoeff();
-  model->max_half_extent_m = 0.5 * (hi - lo).maxCoeff();
+  // Flat-sided: the proxy fills most of its principal box, and is no plate.
   Points all;
   for (const auto& part : model->parts_in_object_m) all.insert(all.end(), part.begin(), part.end());
   btConvexHullComputer hull;
   const double box_m3 = (hi - lo).prod();
-  model->box_fill =
+  const double box_fill =
       ComputeHull(all, 0.0, &hull) && box_m3 > 0 ? std::min(1.0, HullVolume(hull) / box_m3) : 0.0;
+  model->flat_sided =
+      box_fill >= options.flat_sided_box_fill && (hi - lo).minCoeff() >= 0.1 * (hi - lo).maxCoeff();
 }
 
-// See physics.h. Exact: distance to each part's hull surface, inside test, minus the margin.
-double MeshOutsideProxyImpl(const Points& mesh_vertices, const std::vector<Points>& parts,
-                            double margin_m) {
+}  // namespace
+
+// Exact: distance to each part's hull surface, inside test, minus the margin.
+double MeshOutsideProxyM(const CollisionModel& model, const TriangleMesh& mesh, double margin_m) {
   std::vector<std::unique_ptr<SurfaceQuery>> hulls;
-  for (const Points& part : parts) {
+  for (const Points& part : model.parts_in_object_m) {
     btConvexHullComputer hull;
     if (!ComputeHull(part, 0.0, &hull)) continue;
-    TriangleMesh mesh;
-    for (int i = 0; i < hull.vertices.size(); ++i) {
-      mesh.positions_m.emplace_back(hull.vertices[i].x(), hull.vertices[i].y(),
-                                    hull.vertices[i].z());
-    }
-    for (int f = 0; f < hull.faces.size(); ++f) {
-      const btConvexHullComputer::Edge* first = &hull.edges[hull.faces[f]];
-      const int a = first->getSourceVertex();
-      const btConvexHullComputer::Edge* e = first->getNextEdgeOfFace();
-      while (e->getTargetVertex() != a) {
-        mesh.triangles.emplace_back(a, e->getSourceVertex(), e->getTargetVertex());
-        e = e->getNextEdgeOfFace();
-      }
-    }
-    hulls.push_back(std::make_unique<SurfaceQuery>(mesh));
+    TriangleMesh hull_mesh;
+    hull_mesh.positions_m = HullVertices(hull);
+    hull_mesh.triangles = HullTriangles(hull);
+    hulls.push_back(std::make_unique<SurfaceQuery>(hull_mesh));
   }
   double worst = 0.0;
-  for (const auto& v : mesh_vertices) {
+  for (const auto& v : mesh.positions_m) {
     double best = 1e30;
     for (const auto& hull : hulls) {
       if (hull->Inside(v)) {
@@ -419,12 +413,6 @@ double MeshOutsideProxyImpl(const Points& mesh_vertices, const std::vector<Point
     worst = std::max(worst, best);
   }
   return worst;
-}
-
-}  // namespace
-
-double MeshOutsideProxyM(const CollisionModel& model, const TriangleMesh& mesh, double margin_m) {
-  return MeshOutsideProxyImpl(mesh.positions_m, model.parts_in_object_m, margin_m);
 }
 
 CollisionLibrary CollisionLibrary::Build(const AssetLibrary& assets, const PhysicsOptions& options,
@@ -489,7 +477,7 @@ CollisionLibrary CollisionLibrary::Build(const AssetLibrary& assets, const Physi
                            "' is flat or degenerate: it has no convex hull with volume");
         }
       }
-      SetExtents(&model);
+      SetExtents(options, &model);
       library.surfaces[i] = surface;
     }
   };

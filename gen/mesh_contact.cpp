@@ -173,6 +173,47 @@ PairContact MeasurePair(const Placed& pi, const SurfaceQuery& surface_i, const P
   return out;
 }
 
+// The bin's inner box in the bin frame, for the floor and the walls.
+struct BinBox {
+  explicit BinBox(const BinRecord& bin)
+      : bin_from_world(bin.world_from_bin.inverse().cast<float>()),
+        hx(0.5f * static_cast<float>(bin.inner_size_m.x())),
+        hy(0.5f * static_cast<float>(bin.inner_size_m.y())),
+        wall_h(static_cast<float>(bin.inner_size_m.z())) {}
+  Eigen::Vector3f InBin(const Eigen::Vector3f& world) const {
+    return bin_from_world.topLeftCorner<3, 3>() * world + bin_from_world.topRightCorner<3, 1>();
+  }
+  Eigen::Matrix4f bin_from_world;
+  float hx, hy, wall_h;
+};
+
+// How an object's vertices meet the floor and the walls (exact: the deepest point of a mesh
+// beyond a plane is a vertex).
+struct BinClearance {
+  float below = 0.0f;                                        // deepest vertex under the floor
+  float x_hi = 0.0f, x_lo = 0.0f, y_hi = 0.0f, y_lo = 0.0f;  // past the +x, -x, +y, -y walls
+  float gap = 0.0f;  // nearest vertex to the floor or a wall (0 if past one), capped
+  float wall() const { return std::max({x_hi, x_lo, y_hi, y_lo}); }
+};
+
+BinClearance MeasureBin(const Placed& p, const BinBox& box, float gap_cap) {
+  BinClearance c;
+  c.gap = gap_cap;
+  for (const auto& v : p.world) {
+    const Eigen::Vector3f b = box.InBin(v);
+    c.below = std::max(c.below, -b.z());
+    c.gap = std::min(c.gap, std::max(0.0f, b.z()));
+    if (b.z() >= box.wall_h) continue;  // above the walls
+    c.x_hi = std::max(c.x_hi, b.x() - box.hx);
+    c.x_lo = std::max(c.x_lo, -box.hx - b.x());
+    c.y_hi = std::max(c.y_hi, b.y() - box.hy);
+    c.y_lo = std::max(c.y_lo, -box.hy - b.y());
+    c.gap = std::min(c.gap,
+                     std::max(0.0f, std::min(box.hx - std::abs(b.x()), box.hy - std::abs(b.y()))));
+  }
+  return c;
+}
+
 }  // namespace
 
 MeshContacts MeasureMeshContacts(const std::vector<PlacedSurface>& objects, const BinRecord& bin,
@@ -186,28 +227,13 @@ MeshContacts MeasureMeshContacts(const std::vector<PlacedSurface>& objects, cons
   for (const auto& o : objects) placed.push_back(Place(o, static_cast<float>(sample_spacing_m)));
 
   // Floor and walls, in the bin frame: exact on the vertices.
-  const Eigen::Matrix4f bin_from_world = bin.world_from_bin.inverse().cast<float>();
-  const float hx = 0.5f * static_cast<float>(bin.inner_size_m.x());
-  const float hy = 0.5f * static_cast<float>(bin.inner_size_m.y());
-  const float wall_h = static_cast<float>(bin.inner_size_m.z());
+  const BinBox box(bin);
   for (int i = 0; i < n; ++i) {
-    float floor_depth = 0.0f, wall_depth = 0.0f;
-    float gap = static_cast<float>(float_search_m);
-    for (const auto& v : placed[i].world) {
-      const Eigen::Vector3f b =
-          bin_from_world.topLeftCorner<3, 3>() * v + bin_from_world.topRightCorner<3, 1>();
-      floor_depth = std::max(floor_depth, -b.z());
-      gap = std::min(gap, std::max(0.0f, b.z()));
-      if (b.z() < wall_h) {
-        const float beyond = std::max(std::abs(b.x()) - hx, std::abs(b.y()) - hy);
-        wall_depth = std::max(wall_depth, beyond);
-        gap = std::min(gap, std::max(0.0f, -beyond));
-      }
-    }
-    out.max_floor_m = std::max<double>(out.max_floor_m, floor_depth);
-    out.max_wall_m = std::max<double>(out.max_wall_m, wall_depth);
-    out.depth_m[i] = std::max(floor_depth, wall_depth);
-    out.float_m[i] = gap;
+    const BinClearance c = MeasureBin(placed[i], box, static_cast<float>(float_search_m));
+    out.max_floor_m = std::max<double>(out.max_floor_m, c.below);
+    out.max_wall_m = std::max<double>(out.max_wall_m, c.wall());
+    out.depth_m[i] = std::max(c.below, c.wall());
+    out.float_m[i] = c.gap;
   }
 
   // Object pairs: surface samples of i against the surface of j (and, in its own turn, j's
@@ -264,16 +290,9 @@ MeshSeparation SeparateMeshes(std::vector<PlacedSurface>* objects, const BinReco
   placed.reserve(n);
   for (const auto& o : *objects) placed.push_back(Place(o, spacing));
   std::vector<Eigen::Vector3f> shift(n, Eigen::Vector3f::Zero());
-  const Eigen::Matrix4f world_from_bin = bin.world_from_bin.cast<float>();
-  const Eigen::Matrix3f bin_axes = world_from_bin.topLeftCorner<3, 3>();
-  const Eigen::Matrix4f bin_from_world = bin.world_from_bin.inverse().cast<float>();
-  const float hx = 0.5f * static_cast<float>(bin.inner_size_m.x());
-  const float hy = 0.5f * static_cast<float>(bin.inner_size_m.y());
-  const float wall_h = static_cast<float>(bin.inner_size_m.z());
-  const Eigen::Vector3f up = bin_axes.col(2);
-  auto in_bin = [&](const Eigen::Vector3f& v) -> Eigen::Vector3f {
-    return bin_from_world.topLeftCorner<3, 3>() * v + bin_from_world.topRightCorner<3, 1>();
-  };
+  const BinBox box(bin);
+  const Eigen::Matrix3f bin_axes = bin.world_from_bin.topLeftCorner<3, 3>().cast<float>();
+  const Eigen::Vector3f up = bin_axes.col(2), down = -up;
   auto move = [&](int i, const Eigen::Vector3f& t) {
     Translate(&placed[i], t);
     shift[i] += t;
@@ -285,20 +304,11 @@ MeshSeparation SeparateMeshes(std::vector<PlacedSurface>* objects, const BinReco
   };
   // Floor and walls, exact on the vertices; true if it moved.
   auto push_out_of_bin = [&](int i) {
-    float below = 0.0f, x_lo = 0.0f, x_hi = 0.0f, y_lo = 0.0f, y_hi = 0.0f;
-    for (const auto& v : placed[i].world) {
-      const Eigen::Vector3f b = in_bin(v);
-      below = std::max(below, -b.z());
-      if (b.z() >= wall_h) continue;
-      x_hi = std::max(x_hi, b.x() - hx);
-      x_lo = std::max(x_lo, -hx - b.x());
-      y_hi = std::max(y_hi, b.y() - hy);
-      y_lo = std::max(y_lo, -hy - b.y());
-    }
+    const BinClearance c = MeasureBin(placed[i], box, 0.0f);
     Eigen::Vector3f t_in_bin(0, 0, 0);
-    if (below > tol) t_in_bin.z() = below;
-    if (x_hi > tol || x_lo > tol) t_in_bin.x() = x_lo - x_hi;
-    if (y_hi > tol || y_lo > tol) t_in_bin.y() = y_lo - y_hi;
+    if (c.below > tol) t_in_bin.z() = c.below;
+    if (c.x_hi > tol || c.x_lo > tol) t_in_bin.x() = c.x_lo - c.x_hi;
+    if (c.y_hi > tol || c.y_lo > tol) t_in_bin.y() = c.y_lo - c.y_hi;
     if (t_in_bin.isZero()) return false;
     move(i, bin_axes * t_in_bin);
     return true;
@@ -308,17 +318,19 @@ MeshSeparation SeparateMeshes(std::vector<PlacedSurface>* objects, const BinReco
     std::vector<int> ids(n);
     for (int i = 0; i < n; ++i) ids[i] = i;
     std::vector<float> bottom(n);
-    for (int i = 0; i < n; ++i) bottom[i] = placed[i].box.min().dot(Eigen::Vector3f::UnitZ());
+    for (int i = 0; i < n; ++i) bottom[i] = placed[i].box.min().z();
     std::stable_sort(ids.begin(), ids.end(), [&](int a, int b) { return bottom[a] < bottom[b]; });
     return ids;
   };
-  auto centre_height = [&](int i) { return in_bin(placed[i].box.center()).z(); };
+  auto centre_height = [&](int i) { return box.InBin(placed[i].box.center()).z(); };
 
   // Straight down from i's samples to the floor or the first object surface (capped at
   // `limit`), and whether anything (walls included) is within the tolerance of i.
   auto drop_distance = [&](int i, float limit) {
     float drop = limit;
-    for (const auto& sample : placed[i].samples) drop = std::min(drop, in_bin(sample.world).z());
+    for (const auto& sample : placed[i].samples) {
+      drop = std::min(drop, box.InBin(sample.world).z());
+    }
     const Placed& pi = placed[i];
     for (int j = 0; j < n && drop > 0.0f; ++j) {
       const Placed& pj = placed[j];
@@ -329,7 +341,7 @@ MeshSeparation SeparateMeshes(std::vector<PlacedSurface>* objects, const BinReco
       }
       const SurfaceQuery& sj = *(*objects)[j].surface;
       const Eigen::Matrix3f r = pj.mesh_from_world.topLeftCorner<3, 3>();
-      const Eigen::Vector3f down_in_j = (r * -up).normalized();
+      const Eigen::Vector3f down_in_j = (r * down).normalized();
       for (const auto& sample : pi.samples) {
         if (!j_xy.contains(sample.world.head<2>()) || sample.world.z() < pj.box.min().z()) continue;
         const Eigen::Vector3f q = r * sample.world + pj.mesh_from_world.topRightCorner<3, 1>();
@@ -340,13 +352,7 @@ MeshSeparation SeparateMeshes(std::vector<PlacedSurface>* objects, const BinReco
     return std::max(0.0f, drop);
   };
   auto floats = [&](int i) {
-    float gap = search;
-    for (const auto& v : placed[i].world) {
-      const Eigen::Vector3f b = in_bin(v);
-      gap = std::min(gap, std::max(0.0f, b.z()));
-      if (b.z() < wall_h)
-        gap = std::min(gap, std::max(0.0f, std::min(hx - std::abs(b.x()), hy - std::abs(b.y()))));
-    }
+    float gap = MeasureBin(placed[i], box, search).gap;
     for (int j = 0; j < n && gap > tol; ++j) {
       if (j == i) continue;
       gap = std::min(gap, MeasurePair(placed[i], *(*objects)[i].surface, placed[j],
@@ -370,7 +376,6 @@ MeshSeparation SeparateMeshes(std::vector<PlacedSurface>* objects, const BinReco
         if (!(moved[i] || moved[j] || moved_now[i] || moved_now[j])) continue;
         const int upper = centre_height(i) >= centre_height(j) ? i : j;
         const int lower = upper == i ? j : i;
-        const Eigen::Vector3f down = -up;
         const PairContact a = MeasurePair(placed[upper], *(*objects)[upper].surface, placed[lower],
                                           *(*objects)[lower].surface, 0.0f, 0.0f, spacing, &up);
         const PairContact b = MeasurePair(placed[lower], *(*objects)[lower].surface, placed[upper],

@@ -386,10 +386,8 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
     info.m_restitution = std::sqrt(assets.assets[pick].spec.restitution);
     // A flat-sided object does not roll: rolling friction would only hold it on an edge or a
     // corner (released later, it stays balanced there).
-    const bool boxy = model.box_fill >= po.flat_sided_box_fill &&
-                      model.min_half_extent_m >= 0.1 * model.max_half_extent_m;
-    b.rolling_m =
-        boxy ? std::min(po.rolling_friction, po.static_rolling_friction) : po.rolling_friction;
+    b.rolling_m = model.flat_sided ? std::min(po.rolling_friction, po.static_rolling_friction)
+                                   : po.rolling_friction;
     info.m_rollingFriction = b.rolling_m;
     info.m_spinningFriction = b.rolling_m;
     info.m_linearDamping = po.linear_damping;
@@ -482,10 +480,16 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
   };
   // Rolling friction stops cans rolling for ever while a pile forms, but it would also
   // hold a box on its edge: the static check (and the fall after a failed one) goes without.
-  auto set_rolling_friction = [&](double lever_m) {  // < 0: each body's own
+  auto set_rolling_friction = [&](double lever_m) {
     for (Body& b : bodies) {
-      b.body->setRollingFriction(lever_m < 0 ? b.rolling_m : lever_m);
-      b.body->setSpinningFriction(lever_m < 0 ? b.rolling_m : lever_m);
+      b.body->setRollingFriction(lever_m);
+      b.body->setSpinningFriction(lever_m);
+    }
+  };
+  auto restore_rolling_friction = [&]() {  // each body's own
+    for (Body& b : bodies) {
+      b.body->setRollingFriction(b.rolling_m);
+      b.body->setSpinningFriction(b.rolling_m);
     }
   };
   // The static check: extra damping and rolling friction off, every body awake (a sleeping
@@ -539,7 +543,7 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
       if (!damped && check_start < 0 && next_spawn >= count &&
           now_s >= damping_clock_s + po.settle_damping_after_s) {
         set_damping(true);
-        set_rolling_friction(-1.0);
+        restore_rolling_friction();
       }
       world.world().stepSimulation(dt, 0, dt);
       ++step;

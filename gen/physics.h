@@ -150,10 +150,10 @@ struct CollisionModel {
   Eigen::Vector3d principal_inertia_per_kg = Eigen::Vector3d::Zero();  // m^2 (I / mass)
   double bounding_radius_m = 0.0;  // largest distance of a part vertex from the COM
   double min_half_extent_m = 0.0;  // smallest half side of the parts' box in the body frame
-  double max_half_extent_m = 0.0;  // largest
   double volume_ratio = 1.0;       // mesh volume / convex hull volume
-  // Proxy hull volume / its box along the principal axes: 1 for a box, pi/4 for a cylinder.
-  double box_fill = 0.0;
+  // The proxy's hull fills at least flat_sided_box_fill of its box along the principal axes
+  // (1 for a box, pi/4 for a cylinder) and its thinnest side is >= 0.1x its longest.
+  bool flat_sided = false;
   bool from_cache = false;  // decomposition read from the disk cache
 };
 
