@@ -52,6 +52,9 @@ double MsSince(Clock::time_point t0) {
 // to the frame origin) of the first surface on the line through lateral point
 // (x0 + (i + 1/2) h, y0 + (j + 1/2) h) in the (e1, e2) plane.
 struct HeightMap {
+  struct Cell {  // a cell's (column, row): max_grid_cells <= 16384 (+ margins) a side
+    int16_t i = -1, j = -1;
+  };
   Eigen::Vector3d e1, e2, a;
   double h = 0.001;
   double x0 = 0.0, y0 = 0.0;
@@ -64,8 +67,8 @@ struct HeightMap {
   Eigen::Vector3d Closing(double phi) const { return e1 * std::cos(phi) + e2 * std::sin(phi); }
   // Where cell `index`'s ray runs, in a grid rotated by (cos, sin) = (cs, sn): X along c, Y
   // along b.
-  Eigen::Vector2d RotatedRay(int32_t index, double cs, double sn) const {
-    const double x = x0 + (index % nx + 0.5) * h, y = y0 + (index / nx + 0.5) * h;
+  Eigen::Vector2d RotatedRay(const Cell& cell, double cs, double sn) const {
+    const double x = x0 + (cell.i + 0.5) * h, y = y0 + (cell.j + 0.5) * h;
     return {x * cs + y * sn, -x * sn + y * cs};
   }
 };
@@ -82,17 +85,29 @@ struct HeightMap {
 // one: surely blocked; otherwise the exact swept-solid test decides (annotate/sweep.h).
 struct RotatedMaps {
   double phi = 0.0;
+  double cs = 1.0, sn = 0.0;  // cos and sin of phi
   double X0 = 0.0, Y0 = 0.0;
   int nx = 0, ny = 0;
   std::vector<float> depth;  // D
   std::vector<uint16_t> owner;
-  std::vector<int32_t> source;  // the base-map cell each value came from (-1: none)
+  std::vector<HeightMap::Cell> source;  // the base-map cell each value came from (i < 0: none)
   // Half-sizes in cells, about the cell holding the jaw's centre: across the jaw width
   // (rows, along Y) and across its thickness (columns, along X); inner < 0: empty.
   int rows_out = 0, rows_in = 0, cols_out = 0, cols_in = 0;
   std::vector<float> width_out, width_in;          // min of D over the rows of each window
   std::vector<float> footprint_out, footprint_in;  // ... and over its columns
   std::vector<float> scratch_a, scratch_b;
+  // Push mode only: walls_before[(J) * (nx + 1) + I] = wall cells removed in rows < J and
+  // columns < I (a summed-area table), so a window's wall count is four look-ups.
+  std::vector<int32_t> walls_before;
+  int WallsIn(int I0, int I1, int J0, int J1) const {  // inclusive, clipped to the grid
+    I0 = std::max(I0, 0), J0 = std::max(J0, 0);
+    I1 = std::min(I1, nx - 1), J1 = std::min(J1, ny - 1);
+    if (I0 > I1 || J0 > J1) return 0;
+    const size_t w = static_cast<size_t>(nx) + 1;
+    return walls_before[(J1 + 1) * w + I1 + 1] - walls_before[J0 * w + I1 + 1] -
+           walls_before[(J1 + 1) * w + I0] + walls_before[J0 * w + I0];
+  }
 };
 
 // out = min over [i - r, i + r] along one axis of a nx x ny grid (outside counts as +inf),
@@ -296,12 +311,16 @@ class FingerLabeler {
   // below the surface point: the open fingers descending to the tip touch nothing; the
   // pads closing from the open jaws to the contacts meet nothing but the target.
   bool FingersDescendClear(const ObjectPixel& px, double phi, double d) const;
-  // One open finger's footprint near its edge, from the samples themselves: a sample above
-  // the tip inside the finger's exact rectangle blocks it; one outside within a cell of it
-  // may stand for an intrusion between samples (kNear: the exact test decides).
-  enum class Footprint { kClear, kBlocked, kNear };
-  Footprint ScanFootprint(const RotatedMaps& r, double X, double Y, int J, int I_centre,
-                          double side, float tip) const;
+  // One open finger's footprint near its edge, from the samples themselves, for every tip
+  // level at once: a sample above the tip inside the finger's exact rectangle blocks it; one
+  // outside within a cell of it may stand for an intrusion between samples (the exact test
+  // decides). `inside` and `near`: the shallowest depth of each kind, `near` counting both
+  // (+inf: none at or above deepest_tip).
+  struct FootprintSamples {
+    float inside = kInf, near = kInf;
+  };
+  FootprintSamples ScanFootprint(const RotatedMaps& r, double X, double Y, int J, int I_centre,
+                                 double side, float deepest_tip) const;
   bool PadsCloseOnTargetOnly(const ObjectPixel& px, double phi, double d, double X,
                              const ExactResult& exact) const;
   template <typename Keep>
@@ -493,6 +512,8 @@ void FingerLabeler::Rotate(const AngleTask& task, bool push, RotatedMaps* r) con
   Y0 -= reach_y;
   Y1 += reach_y;
   r->phi = task.phi;
+  r->cs = cs;
+  r->sn = sn;
   r->X0 = X0;
   r->Y0 = Y0;
   r->nx = static_cast<int>(std::ceil((X1 - X0) / m.h));
@@ -500,7 +521,9 @@ void FingerLabeler::Rotate(const AngleTask& task, bool push, RotatedMaps* r) con
   const size_t n = static_cast<size_t>(r->nx) * r->ny;
   r->depth.assign(n, kInf);
   r->owner.assign(n, kOwnerNone);
-  r->source.assign(n, -1);
+  r->source.assign(n, HeightMap::Cell{});
+  const size_t sat_w = static_cast<size_t>(r->nx) + 1;
+  if (push) r->walls_before.assign(sat_w * (r->ny + 1), 0);
   const double inv_h = 1.0 / m.h;
   for (int J = 0; J < r->ny; ++J) {
     const double Y = Y0 + (J + 0.5) * m.h;
@@ -509,17 +532,27 @@ void FingerLabeler::Rotate(const AngleTask& task, bool push, RotatedMaps* r) con
     double fj = ((X0 + 0.5 * m.h) * sn + Y * cs - m.y0) * inv_h;
     float* depth_row = r->depth.data() + static_cast<size_t>(J) * r->nx;
     uint16_t* owner_row = r->owner.data() + static_cast<size_t>(J) * r->nx;
-    int32_t* source_row = r->source.data() + static_cast<size_t>(J) * r->nx;
+    HeightMap::Cell* source_row = r->source.data() + static_cast<size_t>(J) * r->nx;
+    int32_t walls_in_row = 0;
     for (int I = 0; I < r->nx; ++I, fi += cs, fj += sn) {
+      if (push) {
+        r->walls_before[(J + 1) * sat_w + I] = r->walls_before[J * sat_w + I] + walls_in_row;
+      }
       const int i = static_cast<int>(std::floor(fi));
       const int j = static_cast<int>(std::floor(fj));
       if (i < 0 || j < 0 || i >= m.nx || j >= m.ny) continue;
       const size_t src = static_cast<size_t>(j) * m.nx + i;
       const uint16_t owner = m.owner[src];
-      if (push && owner == kOwnerWall) continue;
+      if (push && owner == kOwnerWall) {
+        ++walls_in_row;
+        continue;
+      }
       depth_row[I] = m.depth[src];
       owner_row[I] = owner;
-      source_row[I] = static_cast<int32_t>(src);
+      source_row[I] = {static_cast<int16_t>(i), static_cast<int16_t>(j)};
+    }
+    if (push) {
+      r->walls_before[(J + 1) * sat_w + r->nx] = r->walls_before[J * sat_w + r->nx] + walls_in_row;
     }
   }
   WindowMin(r->depth, r->nx, r->ny, r->rows_out, false, &r->width_out, &r->scratch_a,
@@ -536,31 +569,35 @@ void FingerLabeler::Rotate(const AngleTask& task, bool push, RotatedMaps* r) con
   }
 }
 
-FingerLabeler::Footprint FingerLabeler::ScanFootprint(const RotatedMaps& r, double X, double Y,
-                                                      int J, int I_centre, double side,
-                                                      float tip) const {
+FingerLabeler::FootprintSamples FingerLabeler::ScanFootprint(const RotatedMaps& r, double X,
+                                                             double Y, int J, int I_centre,
+                                                             double side, float deepest_tip) const {
   const HeightMap& m = map_;
-  const double cs = std::cos(r.phi), sn = std::sin(r.phi);
   const double inner = jaws_.max_opening_m / 2, outer = inner + jaws_.thickness_m;
   const double half_w = jaws_.width_m / 2;
-  bool near = false;
+  FootprintSamples result;
   for (int j = J - r.rows_out; j <= J + r.rows_out; ++j) {
     const size_t row = static_cast<size_t>(j) * r.nx;
     for (int I = std::max(0, I_centre - r.cols_out); I <= std::min(r.nx - 1, I_centre + r.cols_out);
          ++I) {
-      if (r.depth[row + I] > tip) continue;
-      const int32_t src = r.source[row + I];
-      if (src < 0) continue;
-      const Eigen::Vector2d ray = m.RotatedRay(src, cs, sn);
+      const float depth = r.depth[row + I];
+      if (depth > deepest_tip || depth >= result.inside) continue;  // cannot matter
+      const HeightMap::Cell& src = r.source[row + I];
+      if (src.i < 0) continue;
+      const Eigen::Vector2d ray = m.RotatedRay(src, r.cs, r.sn);
       const double out_along = side * (ray.x() - X);  // from the grasp axis outwards
       const double across = ray.y() - Y;
       const double ex = std::max({inner - out_along, out_along - outer, 0.0});
       const double ey = std::max(std::abs(across) - half_w, 0.0);
-      if (ex == 0.0 && ey == 0.0) return Footprint::kBlocked;
-      near = near || ex * ex + ey * ey <= m.h * m.h;
+      if (ex == 0.0 && ey == 0.0) {
+        result.inside = std::min(result.inside, depth);
+        result.near = std::min(result.near, depth);
+      } else if (ex * ex + ey * ey <= m.h * m.h) {
+        result.near = std::min(result.near, depth);
+      }
     }
   }
-  return near ? Footprint::kNear : Footprint::kClear;
+  return result;
 }
 
 bool FingerLabeler::FingersDescendClear(const ObjectPixel& px, double phi, double d) const {
@@ -734,7 +771,20 @@ void FingerLabeler::Evaluate(const AngleTask& task, bool push, const RotatedMaps
     const int I_lo = static_cast<int>(std::ceil(Xc - half_open_cells - 0.5));
     const int I_hi = static_cast<int>(std::floor(Xc + half_open_cells - 0.5));
     const size_t row0 = static_cast<size_t>(J) * nx;
+    // Push: only where the walls removed from the maps lie under the gripper's reach (the
+    // fingers' windows and the closing line between them); elsewhere the maps are the
+    // first pass's, and so is the verdict.
+    if (push && stats != nullptr) stats->push_candidates += 1;
+    if (push && r.WallsIn(I_fl - r.cols_out, I_fr + r.cols_out, J - rows_out, J + rows_out) == 0) {
+      if (stats != nullptr) stats->push_no_wall += 1;
+      continue;
+    }
     int scan_lo = I_lo, scan_hi = I_hi;
+    // Each finger's footprint samples, scanned once (at the first depth that needs them).
+    const float deepest_tip = static_cast<float>(px.depth + depths_.front());
+    bool scanned[2] = {false, false};
+    FootprintSamples samples[2];
+    bool swept_clear = false;  // the exact sweep found both fingers clear to a deeper tip
     for (double d : depths_) {
       const double tip = px.depth + d;
       const int64_t level_q = std::llround(tip / quantum);
@@ -751,16 +801,23 @@ void FingerLabeler::Evaluate(const AngleTask& task, bool push, const RotatedMaps
         // Something near a footprint's edge: the samples with the exact rectangle, then,
         // where a sample is within a cell of it, the exact swept-solid test (push
         // candidates, whose walls are removed from the maps, count as blocked there).
-        const Footprint fl =
-            clear_l ? Footprint::kClear : ScanFootprint(r, X, Y, J, I_fl, -1.0, tip_f);
-        if (fl == Footprint::kBlocked) continue;
-        const Footprint fr =
-            clear_r ? Footprint::kClear : ScanFootprint(r, X, Y, J, I_fr, 1.0, tip_f);
-        if (fr == Footprint::kBlocked) continue;
-        if (fl == Footprint::kNear || fr == Footprint::kNear) {
+        bool near = false, blocked = false;
+        for (int side = 0; side < 2 && !blocked; ++side) {
+          if (side == 0 ? clear_l : clear_r) continue;
+          if (!scanned[side]) {
+            samples[side] = ScanFootprint(r, X, Y, J, side == 0 ? I_fl : I_fr,
+                                          side == 0 ? -1.0 : 1.0, deepest_tip);
+            scanned[side] = true;
+          }
+          blocked = samples[side].inside <= tip_f;
+          near = near || samples[side].near <= tip_f;
+        }
+        if (blocked) continue;
+        if (near && !swept_clear) {  // clear to a deeper tip is clear to this one
           if (push) continue;
           if (stats != nullptr) stats->clearance_sweeps += 1;
           if (!FingersDescendClear(px, task.phi, d)) continue;
+          swept_clear = true;
         }
       }
       if (stats != nullptr) stats->clearance_passed += 1;
@@ -801,8 +858,8 @@ void FingerLabeler::Evaluate(const AngleTask& task, bool push, const RotatedMaps
             continue;
           }
           // Another surface: where its sample lies across the pad (exactly).
-          const int32_t src = r.source[idx];
-          if (src < 0) continue;
+          const HeightMap::Cell& src = r.source[idx];
+          if (src.i < 0) continue;
           const double across = std::abs(m.RotatedRay(src, cs, sn).y() - Y);
           if (across > half_w + h) continue;  // beside the pad, more than a cell away
           foreign = true;
@@ -899,6 +956,8 @@ void FingerLabeler::Run(int threads, int stride_option, ViewRecord* view, Finger
         stats->cache_hits += s.cache_hits;
         stats->clearance_sweeps += s.clearance_sweeps;
         stats->closing_sweeps += s.closing_sweeps;
+        stats->push_candidates += s.push_candidates;
+        stats->push_no_wall += s.push_no_wall;
         stats->rotate_filter_ms += s.rotate_filter_ms;
         stats->evaluate_ms += s.evaluate_ms;
       }

@@ -47,6 +47,10 @@
 // Push (labels/finger_push = 1): an object pixel with no successful angle where some angle
 // succeeds once bin-wall cells (bin hits above its inner floor) are removed from the
 // clearance test (a) and from the closing scan (b): the paper's push-toward-the-centre case.
+// Only (pixel, angle) pairs with a wall cell under the gripper's reach (both fingers' outer
+// windows and the closing line between them) are tried again: elsewhere no cell is removed,
+// so nothing changes (before, the second pass also passed pixels 90 mm from any wall,
+// through its plainer handling of a neighbour near the pads).
 #pragma once
 
 #include <cstdint>
@@ -75,6 +79,8 @@ struct FingerLabelStats {
   int64_t cache_hits = 0;
   int64_t clearance_sweeps = 0;  // exact swept-solid tests of (a) near the footprint's edge
   int64_t closing_sweeps = 0;    // exact pad sweeps where another surface is near the pads
+  int64_t push_candidates = 0;   // (pixel, angle) pairs of the push pass (in `candidates`) ...
+  int64_t push_no_wall = 0;      // ... of which no wall cell lies under the gripper's reach
   double height_map_ms = 0.0;
   double rotate_filter_ms = 0.0;  // summed over worker threads
   double evaluate_ms = 0.0;       // summed over worker threads

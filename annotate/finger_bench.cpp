@@ -219,11 +219,13 @@ int Run(int argc, char** argv) {
         stats.evaluate_ms);
     std::printf(
         "  candidates %lld, clearance passed %lld, exact checks %lld (%lld rays), "
-        "cache hits %lld; exact sweeps: clearance %lld, closing %lld\n",
+        "cache hits %lld; exact sweeps: clearance %lld, closing %lld; push pass: %lld of %lld "
+        "with no wall under the reach\n",
         static_cast<long long>(stats.candidates), static_cast<long long>(stats.clearance_passed),
         static_cast<long long>(stats.exact_checks), static_cast<long long>(stats.exact_rays),
         static_cast<long long>(stats.cache_hits), static_cast<long long>(stats.clearance_sweeps),
-        static_cast<long long>(stats.closing_sweeps));
+        static_cast<long long>(stats.closing_sweeps), static_cast<long long>(stats.push_no_wall),
+        static_cast<long long>(stats.push_candidates));
   }
   return 0;
 }

@@ -395,6 +395,38 @@ TEST(FingerGolden, SmallSceneMatchesTheGoldenFile) {
   EXPECT_GT(push, 0);
 }
 
+// Push means "succeeds once the bin's wall cells are removed", so it can only be set where
+// a wall lies under the gripper's reach. The push pass used to re-run every failed pixel
+// and, since it skips the pads' exact sweep, marked a pixel in the middle of the small scene
+// (91 mm from the nearest wall) push; the golden file's one changed line (55 41) is that pixel.
+TEST(FingerLabels, PushOnlyWhereAWallIsWithinTheGrippersReach) {
+  TestScene scene;
+  BuildSmallScene(&scene);
+  const SceneGeometry& geometry = scene.Build();
+  const Labelled l = Label(geometry, SmallSceneView());
+  const FingerModel finger = GripperModel().finger;
+  const double reach =
+      std::hypot(finger.max_opening_m / 2 + finger.thickness_m, finger.width_m / 2);
+  // The camera tilts 0.12 rad, so a wall's 250 mm face spans up to 250 tan(0.12) = 30 mm
+  // laterally along the approach; cells and samples add a few mm.
+  const double allowed = reach + 0.25 * std::tan(0.12) + 0.005;
+  const Eigen::Vector3d half = geometry.bin.inner_size_m / 2;
+  const Raster<uint8_t>& push = l.view.labels_u8.at("finger_push");
+  int pushed = 0;
+  for (int v = 0; v < l.surface.height; ++v) {
+    for (int u = 0; u < l.surface.width; ++u) {
+      if (push.at(u, v) == 0) continue;
+      ++pushed;
+      const Eigen::Vector3f& p =
+          l.surface.point_world[static_cast<size_t>(v) * l.surface.width + u];
+      const double to_wall = std::min(half.x() - std::abs(p.x()), half.y() - std::abs(p.y()));
+      EXPECT_LE(to_wall, allowed) << "pixel " << u << "," << v << " is marked push "
+                                  << to_wall * 1e3 << " mm from the nearest wall";
+    }
+  }
+  EXPECT_GT(pushed, 20);  // the box at the +x wall
+}
+
 TEST(FingerLabels, StrideLabelsBlocksFromTheirCorner) {
   TestScene scene;
   scene.Add("cylinder", MakeCylinder(0.025, 0.08), 0.2, Translation(0.0, 0.0, 0.0));
