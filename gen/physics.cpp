@@ -74,6 +74,9 @@ void PhysicsOptions::Declare(OptionTable* t) {
   t->Add("settle_angular_speed_rad_s", &settle_angular_speed_rad_s, "... and turning slower ...")
       .Range(1e-6, 100.0);
   t->Add("settle_duration_s", &settle_duration_s, "... for this long").Range(0.0, 60.0);
+  t->Add("settle_still_m", &settle_still_m,
+         "or: no surface point moving more than this over settle_duration_s (0 = off)")
+      .Range(0.0, 0.1);
   t->Add("static_check_s", &static_check_s,
          "... and still for this long with the extra damping off, nothing asleep")
       .Range(0.0, 60.0);
@@ -109,6 +112,9 @@ void PhysicsOptions::Declare(OptionTable* t) {
       .Range(0.0, 60.0);
   t->Add("inertia_scale", &inertia_scale, "inertia multiplier: steadies small light objects")
       .Range(1.0, 100.0);
+  t->Add("min_sim_mass_kg", &min_sim_mass_kg,
+         "lighter objects are simulated with this mass (scenes record their own)")
+      .Range(0.0, 100.0);
   t->Add("settle_damping_after_s", &settle_damping_after_s,
          "after the last wave has fallen this long ...")
       .Range(0.0, 600.0);
@@ -379,9 +385,10 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
     MakeShape(model, b.scale, po.collision_margin_m, &b);
     // Inflated inertia steadies small, light objects (a 20 g bolt rocks for seconds at
     // 240 Hz); resting poses depend on mass and geometry only.
+    const double sim_mass_kg = std::max(b.mass_kg, po.min_sim_mass_kg);
     btVector3 inertia =
-        ToBt(model.principal_inertia_per_kg * (po.inertia_scale * b.mass_kg * b.scale * b.scale));
-    btRigidBody::btRigidBodyConstructionInfo info(b.mass_kg, nullptr, b.shape.get(), inertia);
+        ToBt(model.principal_inertia_per_kg * (po.inertia_scale * sim_mass_kg * b.scale * b.scale));
+    btRigidBody::btRigidBodyConstructionInfo info(sim_mass_kg, nullptr, b.shape.get(), inertia);
     info.m_friction = std::sqrt(assets.assets[pick].spec.friction);  // see AddStatic
     info.m_restitution = std::sqrt(assets.assets[pick].spec.restitution);
     // A flat-sided object does not roll: rolling friction would only hold it on an edge or a
@@ -507,12 +514,12 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
   };
   // Largest displacement of any body's surface since the check began (bounded by the
   // centre's displacement plus the bounding radius times the turn).
-  auto moved_since_check = [&]() {
+  auto moved_since = [&](const std::vector<btTransform>& poses) {
     double worst = 0.0;
     for (int i = 0; i < count; ++i) {
       if (!bodies[i].in_world) continue;
       const btTransform& now = bodies[i].body->getWorldTransform();
-      const btTransform& then = check_poses[i];
+      const btTransform& then = poses[i];
       const double shift = (now.getOrigin() - then.getOrigin()).length();
       const double turn = (then.getRotation().inverse() * now.getRotation()).getAngle();
       worst = std::max(worst, shift + bodies[i].radius_m * std::min(turn, 2 * kPi - turn));
@@ -530,8 +537,11 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
   };
   // Steps until every spawned object has been calm for settle_duration_s and then, with the
   // extra damping released, for static_check_s more (or the cap).
+  // The still criterion: every body's pose when the current still window began.
+  std::vector<btTransform> window_poses(count);
   auto settle = [&](int step_limit) {
     int calm = 0;
+    int still = 0;  // steps the still window has lasted (0: it begins at the next step)
     while (step < step_limit) {
       double now_s = step * dt;
       if (next_spawn < count && now_s >= next_wave_s && spawn_zone_clear()) {
@@ -539,6 +549,7 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
         next_wave_s = now_s + po.wave_interval_s;
         damping_clock_s = now_s;
         calm = 0;
+        still = 0;
       }
       if (!damped && check_start < 0 && next_spawn >= count &&
           now_s >= damping_clock_s + po.settle_damping_after_s) {
@@ -573,12 +584,14 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
             if (bodies[i].in_world) check_poses[i] = bodies[i].body->getWorldTransform();
           }
         }
-        if (step - check_start > release_steps && moved_since_check() > po.static_tolerance_m) {
+        if (step - check_start > release_steps &&
+            moved_since(check_poses) > po.static_tolerance_m) {
           // It moved without the extra damping: it was held, not resting. Let it move
           // freely for another static_check_s (what tips, tips), then damp again.
           end_check();
           damping_clock_s = step * dt - po.settle_damping_after_s + po.static_check_s;
           calm = 0;
+          still = 0;
         } else if (step - check_start >= release_steps + check_needed) {
           end_check();
           return true;
@@ -586,7 +599,18 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
         continue;
       }
       calm = all_calm ? calm + 1 : 0;
-      if (next_spawn >= count && calm >= calm_needed) {
+      // Still: nothing has moved more than settle_still_m since the window began. A body
+      // jittering in place (a 6 g sponge between 0.4 kg boxes at 16 mm/s, 0.5 mm net)
+      // never passes the speed test, yet its pose is as final as a sleeping body's.
+      if (po.settle_still_m > 0.0) {
+        if (still == 0) {
+          for (int i = 0; i < count; ++i) window_poses[i] = bodies[i].body->getWorldTransform();
+          still = 1;
+        } else {
+          still = moved_since(window_poses) <= po.settle_still_m ? still + 1 : 0;
+        }
+      }
+      if (next_spawn >= count && (calm >= calm_needed || still > calm_needed)) {
         if (check_needed <= 0) return true;
         begin_check();
       }

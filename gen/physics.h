@@ -76,6 +76,10 @@ struct PhysicsOptions {
   double settle_linear_speed_m_s = 0.01;    // settled: every object slower than this ...
   double settle_angular_speed_rad_s = 0.1;  // ... and turning slower than this ...
   double settle_duration_s = 0.5;           // ... for this long
+  // ... or no surface point (centre shift + bounding radius x turn) moved more than this
+  // over settle_duration_s: a light body jittering in place between heavy ones never slows
+  // below the speeds, yet stays within a fraction of a millimetre (0 = off).
+  double settle_still_m = 0.001;
   // Static-rest check (off when 0): after the calm criterion, still for this long with the
   // extra settle damping released, rolling friction lowered to static_rolling_friction and
   // nothing asleep; after a 0.1 s release transient no surface point may move more than
@@ -117,6 +121,12 @@ struct PhysicsOptions {
   double flat_sided_box_fill = 0.9;
   double sleep_after_s = 0.3;  // a body calm this long sleeps until something hits it
   double inertia_scale = 2.0;  // inertia multiplier (>= 1) for stable small objects
+  // Lighter objects are simulated with this mass (scene files and labels keep their own):
+  // Bullet's solver jitters at mass ratios near 100 (a 6 g sponge under 0.4 kg boxes moved
+  // 1-2 mm per 0.5 s for the whole 8 s), and a resting pile's shape hardly depends on it.
+  // 20-object YCB scenes calm within 8 s: 83 % with 0, 97 % (60 scenes) with 0.3 kg and
+  // settle_still_m; simulated time 5.0 -> 3.7 s per scene.
+  double min_sim_mass_kg = 0.3;
   // Once the last wave has fallen for settle_damping_after_s, damping rises to these (1/s):
   // it drains the slow creep of a pile without changing where things can rest.
   double settle_damping_after_s = 1.0;
@@ -196,8 +206,9 @@ struct SettledScene {
 // they settle or max_sim_time_s passes. Objects whose centre of mass ends outside the bin's
 // inner box (including on a wall top) are removed, counted, and the rest settled again.
 // Then the render meshes are separated (if mesh_separation_m > 0). `settled` in the result
-// means: calm for settle_duration_s, then (if static_check_s > 0) statically resting through
-// the undamped check, and (if settle_mesh_tolerance_m > 0) the render meshes within it.
+// means: calm (or still, settle_still_m) for settle_duration_s, then (if static_check_s > 0)
+// statically resting through the undamped check, and (if settle_mesh_tolerance_m > 0) the
+// render meshes within it.
 // max_penetration_m, max_float_m and each object's penetration_m / float_m are measured on
 // the render meshes after the separation.
 // `start_world_from_object` (tests): if given, its size is the object count and object i

@@ -179,6 +179,43 @@ TEST(PhysicsTest, TwentySampleObjectsRestInsideTheBinAndMeshContactsAreMeasured)
 
 // A long box dropped onto one edge, nearly balanced (faces at 42 and 48 degrees): rolling
 // friction and the settle damping could hold it there; a static rest is flat on a face.
+// "Settled" also means still: nothing moved more than settle_still_m within
+// settle_duration_s, whatever the speeds (a 6 g sponge jittering in place between 0.4 kg
+// boxes, at 16 mm/s but 0.5 mm net, never passed the speed test in YCB piles). Speed
+// thresholds no body can meet isolate the rule: without it a dropped box never settles; with
+// it, the box settles where it rests, not in mid-air. Light objects are simulated at
+// min_sim_mass_kg, and the scene keeps their own mass.
+TEST(PhysicsTest, StillMeansSettledWhateverTheSpeedsAndLightObjectsKeepTheirMass) {
+  const Eigen::Vector3d size_m(0.09, 0.06, 0.02);
+  OneBox box("sponge", size_m, 0.006);
+  ObjectSamplingOptions objects;
+  objects.count_min = objects.count_max = 1;
+  PhysicsOptions physics = box.physics;
+  physics.settle_linear_speed_m_s = 1e-6;  // also the sleep threshold: nothing sleeps
+  physics.settle_angular_speed_rad_s = 1e-6;
+  physics.max_sim_time_s = 4.0;
+  ASSERT_GT(physics.min_sim_mass_kg, 0.006);
+  ASSERT_GT(physics.settle_still_m, 0.0);
+  PhysicsOptions speeds_only = physics;
+  speeds_only.settle_still_m = 0.0;
+  const SettledScene held =
+      SimulateScene(box.assets, box.lib, BinOptions(), objects, speeds_only, 7, 0);
+  EXPECT_FALSE(held.physics.settled);
+  const SettledScene still =
+      SimulateScene(box.assets, box.lib, BinOptions(), objects, physics, 7, 0);
+  ASSERT_TRUE(still.physics.settled);
+  EXPECT_LT(still.physics.simulated_time_s, 3.0);
+  ASSERT_EQ(still.objects.size(), 1u);
+  EXPECT_EQ(still.objects[0].mass_kg, 0.006);
+  const Eigen::Matrix4d& w_o = still.objects[0].world_from_object;
+  int up = 0;  // resting on a face: one box axis vertical, the centre half that side up
+  for (int a = 1; a < 3; ++a) {
+    if (std::abs(w_o(2, a)) > std::abs(w_o(2, up))) up = a;
+  }
+  EXPECT_GT(std::abs(w_o(2, up)), std::cos(1.0 * M_PI / 180.0));
+  EXPECT_NEAR(w_o(2, 3), size_m[up] / 2, 1e-3);
+}
+
 TEST(PhysicsTest, BoxDroppedOnItsEdgeSettlesFlat) {
   OneBox box("long_box", Eigen::Vector3d(0.16, 0.03, 0.03), 0.4);
   const AssetLibrary& assets = box.assets;

@@ -26,6 +26,7 @@ physics:
   settle_linear_speed_m_s: 0.01  # settled: all objects slower than 1 cm/s ...
   settle_angular_speed_rad_s: 0.1  # ... and 0.1 rad/s ...
   settle_duration_s: 0.5         # ... for 0.5 s ...
+  settle_still_m: 0.001          # ... or nothing moved more than 1 mm in those 0.5 s (jitter in place)
   static_check_s: 0              # then still this long with extra damping off (0 = no check;
   static_tolerance_m: 0.001      #   0.3 makes boxes fall off their edges but leaves 17-67 %
   static_rolling_friction: 0.001 #   of sample piles creeping): no point moving more than this
@@ -45,6 +46,8 @@ physics:
                                  #   with static_rolling_friction: 0.01 held them on edges
   sleep_after_s: 0.3             # a body calm this long sleeps until something hits it
   inertia_scale: 2.0             # inertia multiplier: steadies small light objects
+  min_sim_mass_kg: 0.3           # lighter objects simulated this heavy (mass ratios ~100 jitter);
+                                 #   scenes and labels keep each object's own mass
   settle_damping_after_s: 1.0    # after the last wave has fallen this long ...
   settle_linear_damping: 0.9     # ... damping (1/s) rises to these, draining a pile's creep
   settle_angular_damping: 0.9
