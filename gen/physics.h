@@ -71,8 +71,10 @@ struct ObjectSamplingOptions {
 
 // Config section `physics:` (simulation and collision shapes).
 struct PhysicsOptions {
-  double step_hz = 240.0;                   // simulation steps per simulated second
-  double max_sim_time_s = 8.0;              // cap on simulated time of one scene
+  double step_hz = 240.0;  // simulation steps per simulated second
+  // Cap on simulated time of one scene. Most 20-object piles calm in 2-5 s; the few still
+  // collapsing slowly at 8 s (200 scenes of 5-25 YCB scans: 9) calm by 12 s (1 left).
+  double max_sim_time_s = 12.0;
   double settle_linear_speed_m_s = 0.01;    // settled: every object slower than this ...
   double settle_angular_speed_rad_s = 0.1;  // ... and turning slower than this ...
   double settle_duration_s = 0.5;           // ... for this long
@@ -125,7 +127,7 @@ struct PhysicsOptions {
   // Bullet's solver jitters at mass ratios near 100 (a 6 g sponge under 0.4 kg boxes moved
   // 1-2 mm per 0.5 s for the whole 8 s), and a resting pile's shape hardly depends on it.
   // 20-object YCB scenes calm within 8 s: 83 % with 0, 97 % (60 scenes) with 0.3 kg and
-  // settle_still_m; simulated time 5.0 -> 3.7 s per scene.
+  // settle_still_m (100 % with the 12 s cap); simulated time 5.0 -> 3.7 s per scene.
   double min_sim_mass_kg = 0.3;
   // Once the last wave has fallen for settle_damping_after_s, damping rises to these (1/s):
   // it drains the slow creep of a pile without changing where things can rest.
