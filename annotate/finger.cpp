@@ -675,7 +675,7 @@ ExactResult FingerLabeler::ExactCheck(const RotatedMaps& r, double Y, int xl, in
                                       bool target_hits_only, std::vector<Ray>* rays,
                                       std::vector<RayHit>* hits, FingerLabelStats* stats) const {
   const HeightMap& m = map_;
-  const double cs = std::cos(r.phi), sn = std::sin(r.phi);
+  const double cs = r.cs, sn = r.sn;
   const Eigen::Vector3d c = m.e1 * cs + m.e2 * sn;
   const Eigen::Vector3d b = -m.e1 * sn + m.e2 * cs;
   const double X_left = r.X0 + (xl - kRayLeadCells) * m.h;
@@ -746,7 +746,7 @@ void FingerLabeler::Evaluate(const AngleTask& task, bool push, const RotatedMaps
                              std::vector<BinResult>* results, FingerLabelStats* stats) const {
   const HeightMap& m = map_;
   const double h = m.h;
-  const double cs = std::cos(task.phi), sn = std::sin(task.phi);
+  const double cs = r.cs, sn = r.sn;
   const double half_open_cells = jaws_.max_opening_m / (2 * h);
   const double footprint_cells = (jaws_.max_opening_m + jaws_.thickness_m) / (2 * h);
   const double quantum = options_.level_quantum_m;
