@@ -83,9 +83,12 @@ void PhysicsOptions::Declare(OptionTable* t) {
   t->Add("static_tolerance_m", &static_tolerance_m,
          "... no surface point moving more than this during that check")
       .Range(1e-6, 1.0);
-  t->Add("static_rolling_friction", &static_rolling_friction,
-         "rolling friction lever arm (m) during the static check")
+  t->Add("flat_rolling_friction", &flat_rolling_friction,
+         "rolling friction lever arm (m) of flat-sided objects (boxes)")
       .Range(0.0, 1.0);
+  t->Refuse("static_rolling_friction",
+            "replaced by flat_rolling_friction (the static check keeps each object's own "
+            "rolling friction)");
   t->Add("mesh_separation_m", &mesh_separation_m,
          "render meshes moved apart until no overlap or float exceeds this (0 = off)")
       .Range(0.0, 0.01);
@@ -106,7 +109,7 @@ void PhysicsOptions::Declare(OptionTable* t) {
          "lever arm (m) of rolling resistance of objects that can roll")
       .Range(0.0, 1.0);
   t->Add("flat_sided_box_fill", &flat_sided_box_fill,
-         "proxies filling this much of their principal box roll with static_rolling_friction")
+         "proxies filling this much of their principal box roll with flat_rolling_friction")
       .Range(0.0, 1.01);
   t->Add("sleep_after_s", &sleep_after_s, "a body calm this long sleeps until something hits it")
       .Range(0.0, 60.0);
@@ -202,7 +205,6 @@ struct Body {
   double scale = 1.0;  // jitter on top of the asset mesh (metres)
   double mass_kg = 0.0;
   double radius_m = 0.0;
-  double rolling_m = 0.0;  // rolling friction lever while the pile forms
   std::unique_ptr<btCollisionShape> shape;
   std::vector<std::unique_ptr<btCollisionShape>> children;
   std::unique_ptr<btRigidBody> body;
@@ -393,10 +395,11 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
     info.m_restitution = std::sqrt(assets.assets[pick].spec.restitution);
     // A flat-sided object does not roll: rolling friction would only hold it on an edge or a
     // corner (released later, it stays balanced there).
-    b.rolling_m = model.flat_sided ? std::min(po.rolling_friction, po.static_rolling_friction)
-                                   : po.rolling_friction;
-    info.m_rollingFriction = b.rolling_m;
-    info.m_spinningFriction = b.rolling_m;
+    const double rolling_m = model.flat_sided
+                                 ? std::min(po.rolling_friction, po.flat_rolling_friction)
+                                 : po.rolling_friction;
+    info.m_rollingFriction = rolling_m;
+    info.m_spinningFriction = rolling_m;
     info.m_linearDamping = po.linear_damping;
     info.m_angularDamping = po.angular_damping;
     info.m_linearSleepingThreshold = po.settle_linear_speed_m_s;
@@ -485,26 +488,11 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
     }
     damped = extra;
   };
-  // Rolling friction stops cans rolling for ever while a pile forms, but it would also
-  // hold a box on its edge: the static check (and the fall after a failed one) goes without.
-  auto set_rolling_friction = [&](double lever_m) {
-    for (Body& b : bodies) {
-      b.body->setRollingFriction(lever_m);
-      b.body->setSpinningFriction(lever_m);
-    }
-  };
-  auto restore_rolling_friction = [&]() {  // each body's own
-    for (Body& b : bodies) {
-      b.body->setRollingFriction(b.rolling_m);
-      b.body->setSpinningFriction(b.rolling_m);
-    }
-  };
-  // The static check: extra damping and rolling friction off, every body awake (a sleeping
-  // body never tips); it passes when nothing moves by more than static_tolerance_m.
+  // The static check: extra damping off, every body awake (a sleeping body never tips); it
+  // passes when nothing moves by more than static_tolerance_m.
   std::vector<btTransform> check_poses(count);
   auto begin_check = [&]() {
     set_damping(false);
-    set_rolling_friction(po.static_rolling_friction);
     for (int i = 0; i < count; ++i) {
       if (!bodies[i].in_world) continue;
       bodies[i].body->forceActivationState(DISABLE_DEACTIVATION);
@@ -554,7 +542,6 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
       if (!damped && check_start < 0 && next_spawn >= count &&
           now_s >= damping_clock_s + po.settle_damping_after_s) {
         set_damping(true);
-        restore_rolling_friction();
       }
       world.world().stepSimulation(dt, 0, dt);
       ++step;
@@ -669,8 +656,10 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
     }
     removed += removed_now;
     if (removed_now == 0) break;
-    // What leaned on a removed object may move: settle again within a fresh budget.
-    int limit = step + std::max(calm_needed * 2, static_cast<int>(std::ceil(2.0 * po.step_hz)));
+    // What leaned on a removed object may move: settle again within a fresh budget of a
+    // third of the cap (2 s, as before the static check, left 3 of 60 YCB piles moving).
+    const int limit =
+        step + std::max(calm_needed * 2, static_cast<int>(std::ceil(max_steps / 3.0)));
     settled = settle(std::min(limit, step + max_steps));
   }
 

@@ -72,9 +72,10 @@ struct ObjectSamplingOptions {
 // Config section `physics:` (simulation and collision shapes).
 struct PhysicsOptions {
   double step_hz = 240.0;  // simulation steps per simulated second
-  // Cap on simulated time of one scene. Most 20-object piles calm in 2-5 s; the few still
-  // collapsing slowly at 8 s (200 scenes of 5-25 YCB scans: 9) calm by 12 s (1 left).
-  double max_sim_time_s = 12.0;
+  // Cap on simulated time of one scene. Most 20-object piles rest in 2-6 s; the few still
+  // collapsing slowly at 8 s (200 scenes of 5-25 YCB scans: 9) calm by 12 s (1 left); with
+  // the static check 3 of 60 20-object YCB piles needed more than 12 s (none more than 16).
+  double max_sim_time_s = 16.0;
   double settle_linear_speed_m_s = 0.01;    // settled: every object slower than this ...
   double settle_angular_speed_rad_s = 0.1;  // ... and turning slower than this ...
   double settle_duration_s = 0.5;           // ... for this long
@@ -83,17 +84,21 @@ struct PhysicsOptions {
   // below the speeds, yet stays within a fraction of a millimetre (0 = off).
   double settle_still_m = 0.001;
   // Static-rest check (off when 0): after the calm criterion, still for this long with the
-  // extra settle damping released, rolling friction lowered to static_rolling_friction and
-  // nothing asleep; after a 0.1 s release transient no surface point may move more than
-  // static_tolerance_m, else the objects move on freely, are damped again and re-checked.
-  // An object balanced on an edge, held by damping and rolling friction, falls here. Off by
-  // default: undamped Bullet piles of the sample objects creep, so with it on only 33-83 %
-  // of 20-object sample scenes pass within max_sim_time_s (100 % without).
-  double static_check_s = 0.0;
+  // extra settle damping released and nothing asleep; after a 0.1 s release transient no
+  // surface point may move more than static_tolerance_m, else the objects move on freely,
+  // are damped again and re-checked. Each object keeps its own rolling friction: the check
+  // removes only what the settle adds (damping, sleep). A box balanced on an edge 0.001 deg
+  // off, calm before its tip grows, falls here. 20-object scenes, one core, settled share and
+  // time per scene without -> with it: YCB scans 100 -> 100 % (60, 16 s cap), 2.3 -> 3.0 s;
+  // samples 97 -> 100 % (30), 1.0 -> 1.1 s; hulls 98 -> 98 % (40), 0.45 -> 0.55 s; all-
+  // decomposed procedural objects 100 -> 92 % (12), 2.9 -> 7.1 s. Lowering every object's
+  // rolling friction to 0.001 for the check made 15-37 % of YCB piles roll on past the cap.
+  double static_check_s = 0.3;
   double static_tolerance_m = 0.001;
-  // Rolling friction lever (m) during the check: rolling_friction (0.01) would hold a box on
-  // an edge 7 mm off balance; 0.001 only 0.7 mm off.
-  double static_rolling_friction = 0.001;
+  // Rolling friction lever (m) of flat-sided objects (see rolling_friction): a box on an
+  // edge with its centre within this of the edge is held there (0.001 held the 43/47 deg
+  // box of PhysicsTest.BoxDroppedOnItsEdgeSettlesFlat); a flat face rolls on nothing.
+  double flat_rolling_friction = 0.0;
   // Render-mesh rest (gen/mesh_contact.h), off when 0: once Bullet's proxies rest, the
   // render meshes are moved apart / lowered (translations only) until none is deeper than
   // this in anything nor floats more than this. Off by default: it moves objects of 20-object
@@ -116,7 +121,7 @@ struct PhysicsOptions {
   // Bullet rolling friction (m), stops endless rolling of round objects. Objects whose proxy
   // fills at least flat_sided_box_fill of its principal box (boxes, not plates: thinnest
   // side >= 0.1x the longest, or they rock for seconds on round neighbours) get
-  // static_rolling_friction instead: 0.01 held 8 of 40 dropped 100 x 70 x 50 mm boxes
+  // flat_rolling_friction instead: 0.01 held 8 of 40 dropped 100 x 70 x 50 mm boxes
   // balanced on an edge or a corner, tilted 20-42 degrees (0 of 40 with 0.001; lowering it
   // only once the box is calm leaves it balanced).
   double rolling_friction = 0.01;

@@ -177,8 +177,6 @@ TEST(PhysicsTest, TwentySampleObjectsRestInsideTheBinAndMeshContactsAreMeasured)
   EXPECT_LE(scene.separation.max_shift_m, 0.02 + 1e-6);
 }
 
-// A long box dropped onto one edge, nearly balanced (faces at 42 and 48 degrees): rolling
-// friction and the settle damping could hold it there; a static rest is flat on a face.
 // "Settled" also means still: nothing moved more than settle_still_m within
 // settle_duration_s, whatever the speeds (a 6 g sponge jittering in place between 0.4 kg
 // boxes, at 16 mm/s but 0.5 mm net, never passed the speed test in YCB piles). Speed
@@ -216,13 +214,15 @@ TEST(PhysicsTest, StillMeansSettledWhateverTheSpeedsAndLightObjectsKeepTheirMass
   EXPECT_NEAR(w_o(2, 3), size_m[up] / 2, 1e-3);
 }
 
-TEST(PhysicsTest, BoxDroppedOnItsEdgeSettlesFlat) {
-  OneBox box("long_box", Eigen::Vector3d(0.16, 0.03, 0.03), 0.4);
-  const AssetLibrary& assets = box.assets;
-  const CollisionLibrary& lib = box.lib;
-  PhysicsOptions physics = box.physics;
-  physics.static_check_s = 0.3;  // the static-rest check (off by default)
-  const double tilt = 42.0 * M_PI / 180.0;
+// A long 160 x 30 x 30 mm box set down on one edge, with the default options. Tilted 43 deg
+// (faces at 43 and 47 deg) its centre is 0.74 mm off the edge: a rolling-friction lever of
+// 0.001 m held it there, settled (flat_rolling_friction 0 now). Tilted 44.999 deg it tips so
+// slowly that it is calm for settle_duration_s on its edge: the static check (damping off,
+// nothing asleep) makes it fall; without the check it is reported settled on its edge.
+// A static rest is flat on a 160 x 30 mm face, the centre 15 mm above the floor.
+namespace {
+SettledScene DropOnEdge(const OneBox& box, const PhysicsOptions& physics, double tilt_deg) {
+  const double tilt = tilt_deg * M_PI / 180.0;
   const double lowest = 0.015 * (std::cos(tilt) + std::sin(tilt));  // edge below the centre
   Eigen::Matrix4d start = Eigen::Matrix4d::Identity();
   start.block<3, 3>(0, 0) = Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitX()).toRotationMatrix();
@@ -231,19 +231,37 @@ TEST(PhysicsTest, BoxDroppedOnItsEdgeSettlesFlat) {
   bin.position_jitter_m = 0;
   bin.yaw_jitter_rad = 0;
   const std::vector<Eigen::Matrix4d> starts = {start};
-  SettledScene scene =
-      SimulateScene(assets, lib, bin, ObjectSamplingOptions(), physics, 3, 0, &starts);
-  ASSERT_EQ(scene.objects.size(), 1u);
-  EXPECT_TRUE(scene.static_rest);
+  return SimulateScene(box.assets, box.lib, bin, ObjectSamplingOptions(), physics, 3, 0, &starts);
+}
+// Largest |z| of the box's two 30 mm axes: 1 when a 160 x 30 mm face is down.
+double ThirtyMmAxisUp(const SettledScene& scene) {
   const Eigen::Matrix4d& w_o = scene.objects[0].world_from_object;
-  // Face down: a 30 mm axis vertical within 1 degree, the centre 15 mm above the floor.
-  const double up = std::max(std::abs(w_o(2, 1)), std::abs(w_o(2, 2)));
-  EXPECT_GT(up, std::cos(1.0 * M_PI / 180.0));
-  EXPECT_NEAR(w_o(2, 3), 0.015, 5e-4);
-  const meshcheck::Result check = meshcheck::Check(scene.objects, scene.bin, assets);
-  EXPECT_LT(check.floor_m, 5e-4);
-  EXPECT_LT(check.gap_m, 5e-4);
-  EXPECT_TRUE(scene.physics.settled);
+  return std::max(std::abs(w_o(2, 1)), std::abs(w_o(2, 2)));
+}
+}  // namespace
+
+TEST(PhysicsTest, BoxDroppedOnItsEdgeSettlesFlat) {
+  OneBox box("long_box", Eigen::Vector3d(0.16, 0.03, 0.03), 0.4);
+  ASSERT_GT(box.physics.static_check_s, 0.0) << "the static check is on by default";
+  for (double tilt_deg : {42.0, 43.0, 44.999}) {
+    SCOPED_TRACE(testing::Message() << "tilted " << tilt_deg << " deg");
+    const SettledScene scene = DropOnEdge(box, box.physics, tilt_deg);
+    ASSERT_EQ(scene.objects.size(), 1u);
+    EXPECT_TRUE(scene.physics.settled);
+    EXPECT_TRUE(scene.static_rest);
+    EXPECT_GT(ThirtyMmAxisUp(scene), std::cos(1.0 * M_PI / 180.0));
+    EXPECT_NEAR(scene.objects[0].world_from_object(2, 3), 0.015, 5e-4);
+    const meshcheck::Result check = meshcheck::Check(scene.objects, scene.bin, box.assets);
+    EXPECT_LT(check.floor_m, 5e-4);
+    EXPECT_LT(check.gap_m, 5e-4);
+  }
+  // The check is what tips the nearly balanced box: without it, "settled" on its edge.
+  PhysicsOptions no_check = box.physics;
+  no_check.static_check_s = 0.0;
+  const SettledScene held = DropOnEdge(box, no_check, 44.999);
+  ASSERT_EQ(held.objects.size(), 1u);
+  EXPECT_TRUE(held.physics.settled);
+  EXPECT_LT(ThirtyMmAxisUp(held), std::cos(30.0 * M_PI / 180.0)) << "expected still on its edge";
 }
 
 TEST(PhysicsTest, SameSeedGivesIdenticalPosesInAnyThreadOtherIndexDiffers) {

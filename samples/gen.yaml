@@ -22,14 +22,13 @@ objects:
 
 physics:
   step_hz: 240                   # simulation rate
-  max_sim_time_s: 12             # cap on simulated time per scene (8 left 9 of 200 YCB piles moving)
+  max_sim_time_s: 16             # cap on simulated time per scene (12 left 3 of 60 YCB piles moving)
   settle_linear_speed_m_s: 0.01  # settled: all objects slower than 1 cm/s ...
   settle_angular_speed_rad_s: 0.1  # ... and 0.1 rad/s ...
   settle_duration_s: 0.5         # ... for 0.5 s ...
   settle_still_m: 0.001          # ... or nothing moved more than 1 mm in those 0.5 s (jitter in place)
-  static_check_s: 0              # then still this long with extra damping off (0 = no check;
-  static_tolerance_m: 0.001      #   0.3 makes boxes fall off their edges but leaves 17-67 %
-  static_rolling_friction: 0.001 #   of sample piles creeping): no point moving more than this
+  static_check_s: 0.3            # then still this long with extra damping off, nothing asleep
+  static_tolerance_m: 0.001      #   (0 = no check): no point moving more than this
   mesh_separation_m: 0           # > 0: then the render meshes are moved apart / lowered until
                                  #   no overlap or float exceeds this (gen/mesh_contact.h; off:
                                  #   moves piles 15-20 mm, +1-2 s per scene; see gen/physics.h)
@@ -43,7 +42,7 @@ physics:
   angular_damping: 0.2
   rolling_friction: 0.01         # lever arm (m) of rolling resistance: cans stop rolling
   flat_sided_box_fill: 0.9       # boxes (proxy fills >= this of its box, not plates) roll
-                                 #   with static_rolling_friction: 0.01 held them on edges
+  flat_rolling_friction: 0       #   with this: 0.01 held them on edges, 0.001 at 43/47 deg
   sleep_after_s: 0.3             # a body calm this long sleeps until something hits it
   inertia_scale: 2.0             # inertia multiplier: steadies small light objects
   min_sim_mass_kg: 0.3           # lighter objects simulated this heavy (mass ratios ~100 jitter);
