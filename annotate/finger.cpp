@@ -774,10 +774,12 @@ void FingerLabeler::Evaluate(const AngleTask& task, bool push, const RotatedMaps
     // Push: only where the walls removed from the maps lie under the gripper's reach (the
     // fingers' windows and the closing line between them); elsewhere the maps are the
     // first pass's, and so is the verdict.
-    if (push && stats != nullptr) stats->push_candidates += 1;
-    if (push && r.WallsIn(I_fl - r.cols_out, I_fr + r.cols_out, J - rows_out, J + rows_out) == 0) {
-      if (stats != nullptr) stats->push_no_wall += 1;
-      continue;
+    if (push) {
+      if (stats != nullptr) stats->push_candidates += 1;
+      if (r.WallsIn(I_fl - r.cols_out, I_fr + r.cols_out, J - rows_out, J + rows_out) == 0) {
+        if (stats != nullptr) stats->push_no_wall += 1;
+        continue;
+      }
     }
     int scan_lo = I_lo, scan_hi = I_hi;
     // Each finger's footprint samples, scanned once (at the first depth that needs them).

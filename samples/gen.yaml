@@ -27,8 +27,8 @@ physics:
   settle_angular_speed_rad_s: 0.1  # ... and 0.1 rad/s ...
   settle_duration_s: 0.5         # ... for 0.5 s ...
   settle_still_m: 0.001          # ... or nothing moved more than 1 mm in those 0.5 s (jitter in place)
-  static_check_s: 0.3            # then still this long with extra damping off, nothing asleep
-  static_tolerance_m: 0.001      #   (0 = no check): no point moving more than this
+  static_check_s: 0.3            # then still this long with extra damping off, nothing asleep (0 = no check):
+  static_tolerance_m: 0.001      #   no point moving more than this
   mesh_separation_m: 0           # > 0: then the render meshes are moved apart / lowered until
                                  #   no overlap or float exceeds this (gen/mesh_contact.h; off:
                                  #   moves piles 15-20 mm, +1-2 s per scene; see gen/physics.h)
