@@ -310,7 +310,8 @@ class FingerLabeler {
   // Exact swept-solid tests at pixel `px`, closing along the grid's c (angle phi), tip `d`
   // below the surface point: the open fingers descending to the tip touch nothing; the
   // pads closing from the open jaws to the contacts meet nothing but the target.
-  bool FingersDescendClear(const ObjectPixel& px, double phi, double d) const;
+  // `hint`: the caller's last colliding triangle of this sweep (sweep.h).
+  bool FingersDescendClear(const ObjectPixel& px, double phi, double d, SweepHint* hint) const;
   // One open finger's footprint near its edge, from the samples themselves, for every tip
   // level at once: a sample above the tip inside the finger's exact rectangle blocks it; one
   // outside within a cell of it may stand for an intrusion between samples (the exact test
@@ -322,7 +323,7 @@ class FingerLabeler {
   FootprintSamples ScanFootprint(const RotatedMaps& r, double X, double Y, int J, int I_centre,
                                  double side, float deepest_tip) const;
   bool PadsCloseOnTargetOnly(const ObjectPixel& px, double phi, double d, double X,
-                             const ExactResult& exact) const;
+                             const ExactResult& exact, SweepHint* hint) const;
   template <typename Keep>
   RayHit IntersectKeeping(Ray ray, int attempts, float step, Keep keep) const;
   RayHit IntersectSkippingWalls(const Ray& ray) const;
@@ -576,10 +577,26 @@ FingerLabeler::FootprintSamples FingerLabeler::ScanFootprint(const RotatedMaps& 
   const double inner = jaws_.max_opening_m / 2, outer = inner + jaws_.thickness_m;
   const double half_w = jaws_.width_m / 2;
   FootprintSamples result;
-  for (int j = J - r.rows_out; j <= J + r.rows_out; ++j) {
-    const size_t row = static_cast<size_t>(j) * r.nx;
-    for (int I = std::max(0, I_centre - r.cols_out); I <= std::min(r.nx - 1, I_centre + r.cols_out);
-         ++I) {
+  const size_t centre_row = static_cast<size_t>(J) * r.nx;
+  // The inner window's cells surely lie inside the rectangle: their shallowest depth is
+  // footprint_in, and only the ring around them needs the exact test.
+  const bool has_inner = r.rows_in >= 0 && r.cols_in >= 0;
+  if (has_inner && r.footprint_in[centre_row + I_centre] <= deepest_tip) {
+    result.inside = result.near = r.footprint_in[centre_row + I_centre];
+  }
+  // Column by column: width_out holds each column's minimum over the window's rows, so a
+  // column with nothing above the deepest tip (or above what is already inside) is skipped.
+  for (int I = std::max(0, I_centre - r.cols_out); I <= std::min(r.nx - 1, I_centre + r.cols_out);
+       ++I) {
+    const float column_min = r.width_out[centre_row + I];
+    if (column_min > deepest_tip || column_min >= result.inside) continue;
+    const bool inner_column = has_inner && std::abs(I - I_centre) <= r.cols_in;
+    for (int j = J - r.rows_out; j <= J + r.rows_out; ++j) {
+      if (inner_column && j == J - r.rows_in) {
+        j = J + r.rows_in;  // the inner window's rows of this column: counted above
+        continue;
+      }
+      const size_t row = static_cast<size_t>(j) * r.nx;
       const float depth = r.depth[row + I];
       if (depth > deepest_tip || depth >= result.inside) continue;  // cannot matter
       const HeightMap::Cell& src = r.source[row + I];
@@ -600,7 +617,8 @@ FingerLabeler::FootprintSamples FingerLabeler::ScanFootprint(const RotatedMaps& 
   return result;
 }
 
-bool FingerLabeler::FingersDescendClear(const ObjectPixel& px, double phi, double d) const {
+bool FingerLabeler::FingersDescendClear(const ObjectPixel& px, double phi, double d,
+                                        SweepHint* hint) const {
   const HeightMap& m = map_;
   const Eigen::Vector3d c = m.Closing(phi);
   Eigen::Matrix3d frame;
@@ -616,11 +634,11 @@ bool FingerLabeler::FingersDescendClear(const ObjectPixel& px, double phi, doubl
     part.z0 = top;
     part.z1 = d;
   }
-  return !sweep_index_->Collides(frame, px.p_world, parts);
+  return !sweep_index_->Collides(frame, px.p_world, parts, 0, hint);
 }
 
 bool FingerLabeler::PadsCloseOnTargetOnly(const ObjectPixel& px, double phi, double d, double X,
-                                          const ExactResult& exact) const {
+                                          const ExactResult& exact, SweepHint* hint) const {
   const HeightMap& m = map_;
   const Eigen::Vector3d c = m.Closing(phi);
   // Prisms along c: x across the jaw width (b), y along the approach (a), z along c.
@@ -636,7 +654,7 @@ bool FingerLabeler::PadsCloseOnTargetOnly(const ObjectPixel& px, double phi, dou
   parts[0].z1 = std::max(-inner, exact.contact_X[0] - X);
   parts[1].z0 = std::min(inner, exact.contact_X[1] - X);
   parts[1].z1 = inner;
-  return !sweep_index_->Collides(frame, px.p_world, parts, px.id);
+  return !sweep_index_->Collides(frame, px.p_world, parts, px.id, hint);
 }
 
 // The ray's first hit that `keep` accepts, passing through the others (a few at most).
@@ -756,6 +774,7 @@ void FingerLabeler::Evaluate(const AngleTask& task, bool push, const RotatedMaps
   cache.reserve(4096);
   std::vector<Ray> rays;
   std::vector<RayHit> hits;
+  SweepHint descend_hint, closing_hint;
   const int nx = r.nx, ny = r.ny;
   for (const PixelTask& item : task.items) {
     const ObjectPixel& px = pixels_[item.slot];
@@ -818,7 +837,7 @@ void FingerLabeler::Evaluate(const AngleTask& task, bool push, const RotatedMaps
         if (near && !swept_clear) {  // clear to a deeper tip is clear to this one
           if (push) continue;
           if (stats != nullptr) stats->clearance_sweeps += 1;
-          if (!FingersDescendClear(px, task.phi, d)) continue;
+          if (!FingersDescendClear(px, task.phi, d, &descend_hint)) continue;
           swept_clear = true;
         }
       }
@@ -890,7 +909,7 @@ void FingerLabeler::Evaluate(const AngleTask& task, bool push, const RotatedMaps
       }
       if (exact.ok && foreign && !push) {
         if (stats != nullptr) stats->closing_sweeps += 1;
-        if (!PadsCloseOnTargetOnly(px, task.phi, d, X, exact)) continue;
+        if (!PadsCloseOnTargetOnly(px, task.phi, d, X, exact, &closing_hint)) continue;
       }
       if (!exact.ok) continue;
       if (push) {

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -22,6 +23,7 @@
 #include "formats/labels.h"
 #include "formats/mesh.h"
 #include "formats/primitives.h"
+#include "formats/random.h"
 
 namespace bingrasp {
 namespace {
@@ -121,6 +123,84 @@ TEST(SweepExact, FrontFacesAreInsetLikeTheCup) {
         evaluator.Evaluate({0, 0, top}, {0, 0, 1}, 1, -Eigen::Vector3d::UnitZ(), &scratch);
     EXPECT_EQ(r.plain_collision_free, intrusion < 1e-4) << intrusion * 1000 << " mm";
   }
+}
+
+// Collides() culls with bounds in two frames and tries the caller's hint first; its answer
+// must be the brute-force one (every triangle of the scene against every part), whatever
+// the objects' turns and whatever (stale, skipped) hint it is given.
+TEST(SweepExact, CollidesAgreesWithEveryTriangleTestedWhateverTheHint) {
+  TestScene scene;
+  RandomStream rng(7, 0, "sweep-test");
+  auto random_rotation = [&] {
+    const Eigen::Vector3d axis(rng.Normal(), rng.Normal(), rng.Normal());
+    return Eigen::AngleAxisd(rng.Uniform(0, 6.283185307179586), axis.normalized())
+        .toRotationMatrix();
+  };
+  for (int i = 0; i < 6; ++i) {
+    const Eigen::Vector3d at(rng.Uniform(-0.12, 0.12), rng.Uniform(-0.08, 0.08),
+                             rng.Uniform(0.03, 0.12));
+    const TriangleMesh mesh =
+        i % 2 == 0 ? MakeBox({0.08, 0.03, 0.05}) : MakeCylinder(0.025, 0.1, 24);
+    scene.Add("object" + std::to_string(i), mesh, 0.1, Pose(random_rotation(), at));
+  }
+  const SceneGeometry& g = scene.Build();
+  const SweepIndex index(g);
+  // Every triangle in world coordinates, with its owner (0: bin and table).
+  std::vector<std::array<Eigen::Vector3d, 3>> triangles;
+  std::vector<uint32_t> owner;
+  auto add = [&](const TriangleMesh& mesh, const Eigen::Matrix4d& world_from_mesh, uint32_t id) {
+    for (const Eigen::Vector3i& t : mesh.triangles) {
+      std::array<Eigen::Vector3d, 3> w;
+      for (int k = 0; k < 3; ++k) {
+        w[k] = (world_from_mesh * mesh.positions_m[t[k]].cast<double>().homogeneous()).head<3>();
+      }
+      triangles.push_back(w);
+      owner.push_back(id);
+    }
+  };
+  for (const ObjectGeometry& o : g.objects) add(o.asset->mesh, o.world_from_mesh, o.instance_id);
+  add(BinMesh(g.bin), Eigen::Matrix4d::Identity(), 0);
+  add(TableMesh(g.bin), Eigen::Matrix4d::Identity(), 0);
+  SweepHint hint;  // carried from query to query, as the labelers do
+  int collisions = 0, hinted_answers = 0;
+  for (int q = 0; q < 400; ++q) {
+    const Eigen::Matrix3d rot = random_rotation();
+    const Eigen::Vector3d origin(rng.Uniform(-0.2, 0.2), rng.Uniform(-0.15, 0.15),
+                                 rng.Uniform(0.0, 0.25));
+    std::vector<SweptPart> parts(2);
+    parts[0].shape = SweptPart::Shape::kBox;
+    parts[0].min = Eigen::Vector2d(rng.Uniform(-0.03, 0), rng.Uniform(-0.03, 0));
+    parts[0].max =
+        parts[0].min + Eigen::Vector2d(rng.Uniform(0.001, 0.03), rng.Uniform(0.001, 0.03));
+    parts[0].z0 = rng.Uniform(-0.1, 0.0);
+    parts[0].z1 = parts[0].z0 + rng.Uniform(0.001, 0.1);
+    parts[1].shape = SweptPart::Shape::kDisc;
+    parts[1].radius = rng.Uniform(0.001, 0.02);
+    parts[1].z0 = rng.Uniform(-0.05, 0.0);
+    parts[1].z1 = parts[1].z0 + rng.Uniform(0.001, 0.05);
+    const uint32_t skip = static_cast<uint32_t>(rng.UniformInt(0, 6));  // 0: none
+    bool expected = false;
+    for (size_t i = 0; i < triangles.size() && !expected; ++i) {
+      if (skip != 0 && owner[i] == skip) continue;
+      std::array<Eigen::Vector3d, 3> local;
+      for (int k = 0; k < 3; ++k) local[k] = rot.transpose() * (triangles[i][k] - origin);
+      for (const SweptPart& part : parts) {
+        expected = expected || TriangleMeetsPart(local[0], local[1], local[2], part);
+      }
+    }
+    const SweepHint before = hint;
+    EXPECT_EQ(index.Collides(rot, origin, parts, skip), expected) << "query " << q;
+    EXPECT_EQ(index.Collides(rot, origin, parts, skip, &hint), expected) << "query " << q;
+    if (expected) {
+      ++collisions;
+      EXPECT_GE(hint.instance, 0);
+      if (hint.instance == before.instance && hint.triangle == before.triangle) ++hinted_answers;
+    }
+  }
+  // Both kinds of answer, and hints that were right again, occur.
+  EXPECT_GT(collisions, 40);
+  EXPECT_LT(collisions, 360);
+  EXPECT_GT(hinted_answers, 0);
 }
 
 // ---- one rule over the lip (item 4) ----

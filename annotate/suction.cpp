@@ -104,20 +104,11 @@ SuctionEvaluator::SuctionEvaluator(const SceneGeometry& geometry, const GripperM
   cup_sweep_ = shape->SuctionSweep(gripper, false, true);
 }
 
-bool SuctionEvaluator::HitFromInside(const RayHit& hit, const Eigen::Vector3f& dir) const {
-  // RayHit normals face the ray, so the side comes from the mesh's own winding.
+bool SuctionEvaluator::HitFromInside(const RayHit& hit) const {
+  // The side comes from the mesh's own winding (RayHit::back_face).
   if (hit.id == kHitNone || hit.id > geometry_.objects.size()) return false;
-  if (!winding_trusted_[hit.id - 1]) return false;
-  const ObjectGeometry& object = geometry_.objects[hit.id - 1];
-  const TriangleMesh& mesh = object.asset->mesh;
-  if (hit.prim >= mesh.triangles.size()) return false;
-  const Eigen::Vector3i& tri = mesh.triangles[hit.prim];
-  const Eigen::Vector3f& a = mesh.positions_m[tri[0]];
-  const Eigen::Vector3f n_mesh = (mesh.positions_m[tri[1]] - a).cross(mesh.positions_m[tri[2]] - a);
-  // Rigid motion with uniform scale: the linear part maps normal directions too.
-  const Eigen::Vector3f n_world =
-      object.world_from_mesh.topLeftCorner<3, 3>().cast<float>() * n_mesh;
-  return n_world.dot(dir) > 0.0f;
+  // A trusted winding is outward and the object's transform keeps it (determinant > 0).
+  return winding_trusted_[hit.id - 1] && hit.back_face;
 }
 
 Eigen::Matrix3d SuctionEvaluator::PlainFrame(const Eigen::Vector3d& approach) const {
@@ -168,7 +159,7 @@ double SuctionEvaluator::SealScore(const Eigen::Vector3d& p, const Eigen::Vector
   };
   // Height of a hit above the cup plane; +inf for anything that breaks the seal.
   auto height = [&](const RayHit& hit) {
-    if (hit.id != id || !std::isfinite(hit.t) || HitFromInside(hit, dir)) {
+    if (hit.id != id || !std::isfinite(hit.t) || HitFromInside(hit)) {
       return std::numeric_limits<double>::infinity();
     }
     return start_m - hit.t;
@@ -236,8 +227,8 @@ double SuctionEvaluator::WrenchScore(const Eigen::Vector3d& p, const Eigen::Vect
 
 bool SuctionEvaluator::CollisionFree(const Eigen::Vector3d& p,
                                      const Eigen::Matrix3d& world_from_gripper,
-                                     const std::vector<SweptPart>& sweep) const {
-  return !sweep_index_->Collides(world_from_gripper, p, sweep);
+                                     const std::vector<SweptPart>& sweep, SweepHint* hint) const {
+  return !sweep_index_->Collides(world_from_gripper, p, sweep, 0, hint);
 }
 
 SuctionResult SuctionEvaluator::Evaluate(const Eigen::Vector3d& p, const Eigen::Vector3d& n,
@@ -262,7 +253,8 @@ SuctionResult SuctionEvaluator::Evaluate(const Eigen::Vector3d& p, const Eigen::
   // configuration, and the avoidance one is tried.
   bool cup_obstructed = false;
   if (!seal_ok) {
-    cup_obstructed = sweep_index_->Collides(PlainFrame(approach), p, cup_sweep_, id);
+    cup_obstructed =
+        sweep_index_->Collides(PlainFrame(approach), p, cup_sweep_, id, &scratch->cup_hint);
     if (!cup_obstructed) {
       result.failure = SuctionFailure::kSeal;
       return result;
@@ -272,7 +264,8 @@ SuctionResult SuctionEvaluator::Evaluate(const Eigen::Vector3d& p, const Eigen::
     result.failure = SuctionFailure::kWrench;
     return result;
   }
-  if (!cup_obstructed && CollisionFree(p, PlainFrame(approach), plain_sweep_)) {
+  if (!cup_obstructed &&
+      CollisionFree(p, PlainFrame(approach), plain_sweep_, &scratch->plain_hint)) {
     result.label = kLabelSuccess;
     result.mode = kSuctionModePlain;
     result.failure = SuctionFailure::kNone;
@@ -287,9 +280,11 @@ SuctionResult SuctionEvaluator::Evaluate(const Eigen::Vector3d& p, const Eigen::
   bool avoid_wrench_ok = false, avoid_seal_ok = false;
   const double avoid_wrench = WrenchScore(p, down, id, &avoid_wrench_ok);
   if (!avoid_wrench_ok) return result;
+  // Either failing leaves the plain collision verdict: the sweep first (it usually fails in
+  // clutter, and costs less than the seal's rays).
+  if (!CollisionFree(p, frame, avoidance_sweep_, &scratch->avoidance_hint)) return result;
   const double avoid_seal = SealScore(p, down, id, &avoid_seal_ok, scratch);
   if (!avoid_seal_ok) return result;
-  if (!CollisionFree(p, frame, avoidance_sweep_)) return result;
   result.label = kLabelSuccess;
   result.mode = kSuctionModeAvoidance;
   result.failure = SuctionFailure::kNone;

@@ -84,6 +84,8 @@ class SuctionEvaluator {
     std::vector<Ray> rays;
     std::vector<RayHit> hits;
     std::vector<uint8_t> occluded;
+    // The last colliding triangle of each sweep (sweep.h): neighbouring pixels meet it again.
+    SweepHint cup_hint, plain_hint, avoidance_hint;
   };
 
   // Suction at world point p (on object `instance_id`) with unit outward normal n;
@@ -104,7 +106,7 @@ class SuctionEvaluator {
   // True when the gripper (world_from_gripper rotation columns x, y, z = approach) sweeping
   // to contact at p touches nothing.
   bool CollisionFree(const Eigen::Vector3d& p, const Eigen::Matrix3d& world_from_gripper,
-                     const std::vector<SweptPart>& sweep) const;
+                     const std::vector<SweptPart>& sweep, SweepHint* hint = nullptr) const;
   // Gripper orientations of the two configurations at p.
   Eigen::Matrix3d PlainFrame(const Eigen::Vector3d& approach) const;
   Eigen::Matrix3d AvoidanceFrame(const Eigen::Vector3d& p) const;
@@ -120,9 +122,9 @@ class SuctionEvaluator {
   std::vector<Eigen::Vector2d> inner_disc_;  // inner ring samples, metres in the cup plane
   // Per object: +1 when its mesh winding is trusted (outward), 0 when not (hull fallback).
   std::vector<int> winding_trusted_;
-  // True when a ray along `dir` that hit object `id` met the surface from inside (the ray
-  // started inside the object: the surface there lies above the ray's start).
-  bool HitFromInside(const RayHit& hit, const Eigen::Vector3f& dir) const;
+  // True when a ray that hit object `id` met the surface from inside (the ray started
+  // inside the object: the surface there lies above the ray's start).
+  bool HitFromInside(const RayHit& hit) const;
   const SweepIndex* sweep_index_ = nullptr;
   std::unique_ptr<SweepIndex> owned_index_;
   std::vector<SweptPart> plain_sweep_;

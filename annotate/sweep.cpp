@@ -232,7 +232,8 @@ SweepIndex::~SweepIndex() = default;
 
 bool SweepIndex::Collides(const Eigen::Matrix3d& world_from_gripper_rot,
                           const Eigen::Vector3d& gripper_origin_world,
-                          const std::vector<SweptPart>& parts, uint32_t skip_instance_id) const {
+                          const std::vector<SweptPart>& parts, uint32_t skip_instance_id,
+                          SweepHint* hint) const {
   const int n_parts = std::min<int>(kMaxParts, static_cast<int>(parts.size()));
   std::array<Eigen::Vector3d, kMaxParts> part_lo, part_hi;
   for (int k = 0; k < n_parts; ++k) {
@@ -247,20 +248,68 @@ bool SweepIndex::Collides(const Eigen::Matrix3d& world_from_gripper_rot,
   }
   const uint32_t all = n_parts == 32 ? 0xFFFFFFFFu : ((1u << n_parts) - 1);
   const Eigen::Matrix3d gripper_from_world = world_from_gripper_rot.transpose();
-  for (const Instance& inst : instances_) {
+  // The hinted triangle first: a hit there is the answer.
+  if (hint != nullptr && hint->instance >= 0 &&
+      hint->instance < static_cast<int>(instances_.size())) {
+    const Instance& inst = instances_[hint->instance];
+    const int i = hint->triangle;
+    if ((skip_instance_id == 0 || inst.id != skip_instance_id) && i >= 0 &&
+        i < static_cast<int>(inst.tree->triangles.size())) {
+      const Eigen::Matrix3d A = gripper_from_world * inst.linear;
+      const Eigen::Vector3d t = gripper_from_world * (inst.translation - gripper_origin_world);
+      const auto& tri = inst.tree->triangles[i];
+      const Eigen::Vector3d a = A * tri[0].cast<double>() + t;
+      const Eigen::Vector3d b = A * tri[1].cast<double>() + t;
+      const Eigen::Vector3d c = A * tri[2].cast<double>() + t;
+      for (int k = 0; k < n_parts; ++k) {
+        if (TriangleMeetsPart(a, b, c, parts[k])) return true;
+      }
+    }
+  }
+  for (size_t n = 0; n < instances_.size(); ++n) {
+    const Instance& inst = instances_[n];
     if (skip_instance_id != 0 && inst.id == skip_instance_id) continue;
     // mesh frame -> gripper frame: q = A v + t.
     const Eigen::Matrix3d A = gripper_from_world * inst.linear;
     const Eigen::Vector3d t = gripper_from_world * (inst.translation - gripper_origin_world);
     const Eigen::Matrix3d A_abs = A.cwiseAbs();
-    // Parts a node's box (conservatively, its bounds in the gripper frame) may touch.
+    // Each part's bounds in the mesh frame (v = A^T (q - t)): a node box apart from them
+    // misses the part, whatever the gripper frame says (the separating axes of the mesh
+    // frame, tested before those of the gripper frame).
+    std::array<Eigen::Vector3f, kMaxParts> mesh_lo, mesh_hi;
+    uint32_t live = 0;
+    const Eigen::Matrix3d At = A.transpose(), At_abs = A_abs.transpose();
+    for (int k = 0; k < n_parts; ++k) {
+      const Eigen::Vector3d c = At * ((part_lo[k] + part_hi[k]) * 0.5 - t);
+      // (+1 um: the float bounds must not shrink by their rounding; the exact test decides.)
+      const Eigen::Vector3d e =
+          At_abs * ((part_hi[k] - part_lo[k]) * 0.5) + Eigen::Vector3d::Constant(1e-6);
+      mesh_lo[k] = (c - e).cast<float>();
+      mesh_hi[k] = (c + e).cast<float>();
+      const Box3& root = inst.tree->bounds;
+      if ((mesh_lo[k].array() <= root.max.array()).all() &&
+          (mesh_hi[k].array() >= root.min.array()).all()) {
+        live |= 1u << k;
+      }
+    }
+    if (live == 0) continue;
+    // Parts a node's box may touch: its box against the part's mesh-frame bounds, then its
+    // bounds in the gripper frame (conservative) against the part.
     auto overlapping = [&](const Box3& box, uint32_t mask) {
+      uint32_t near = 0;
+      for (int k = 0; k < n_parts; ++k) {
+        if ((mask & (1u << k)) && (box.min.array() <= mesh_hi[k].array()).all() &&
+            (box.max.array() >= mesh_lo[k].array()).all()) {
+          near |= 1u << k;
+        }
+      }
+      if (near == 0) return near;
       const Eigen::Vector3d c = A * ((box.min + box.max) * 0.5f).cast<double>() + t;
       const Eigen::Vector3d e = A_abs * ((box.max - box.min) * 0.5f).cast<double>();
       const Eigen::Vector3d lo = c - e, hi = c + e;
       uint32_t out = 0;
       for (int k = 0; k < n_parts; ++k) {
-        if (!(mask & (1u << k))) continue;
+        if (!(near & (1u << k))) continue;
         if ((lo.array() <= part_hi[k].array()).all() && (hi.array() >= part_lo[k].array()).all()) {
           out |= 1u << k;
         }
@@ -271,7 +320,7 @@ bool SweepIndex::Collides(const Eigen::Matrix3d& world_from_gripper_rot,
     if (tree.nodes.empty()) continue;
     std::array<std::pair<int, uint32_t>, kStackDepth> stack;
     int top = 0;
-    const uint32_t root_mask = overlapping(tree.nodes[0].box, all);
+    const uint32_t root_mask = overlapping(tree.nodes[0].box, all & live);
     if (root_mask) stack[top++] = {0, root_mask};
     while (top > 0) {
       const auto [index, mask] = stack[--top];
@@ -289,7 +338,10 @@ bool SweepIndex::Collides(const Eigen::Matrix3d& world_from_gripper_rot,
         const Eigen::Vector3d b = A * tri[1].cast<double>() + t;
         const Eigen::Vector3d c = A * tri[2].cast<double>() + t;
         for (int k = 0; k < n_parts; ++k) {
-          if ((mask & (1u << k)) && TriangleMeetsPart(a, b, c, parts[k])) return true;
+          if ((mask & (1u << k)) && TriangleMeetsPart(a, b, c, parts[k])) {
+            if (hint != nullptr) *hint = {static_cast<int>(n), i};
+            return true;
+          }
         }
       }
     }

@@ -7,7 +7,7 @@
 // meets the cross-section: both are convex, so the test is exact (no rays, no spacing; a
 // post of any thickness inside a swept volume is found). Candidates come from a bounding
 // volume hierarchy per mesh (in the mesh's own frame, so instances share it), culled with
-// the prisms' bounds in the gripper frame.
+// the prisms' bounds in the gripper frame and in the mesh's own frame.
 #pragma once
 
 #include <Eigen/Core>
@@ -29,6 +29,15 @@ struct SweptPart {
   double z0 = 0.0, z1 = 0.0;
 };
 
+// The triangle that made a caller's last query collide. Neighbouring queries (the next
+// pixel, the next angle) usually meet it again, so it is tried before the hierarchy is
+// walked; the answer is the same either way. One per caller and kind of sweep (not shared
+// between threads).
+struct SweepHint {
+  int instance = -1;
+  int triangle = -1;
+};
+
 // Triangles of a scene indexed for SweptPart queries. Built once per scene (per distinct
 // mesh, shared by its instances); Collides() is const and thread-safe.
 class SweepIndex {
@@ -40,10 +49,11 @@ class SweepIndex {
 
   // True when any triangle of the scene (objects, bin, table) meets any part, with the
   // gripper at world_from_gripper (rotation columns x, y, z; origin at the cup lip centre).
-  // Object `skip_instance_id` (0: none) is left out.
+  // Object `skip_instance_id` (0: none) is left out. `hint` (optional) is tried first and
+  // updated to the triangle found.
   bool Collides(const Eigen::Matrix3d& world_from_gripper_rot,
                 const Eigen::Vector3d& gripper_origin_world, const std::vector<SweptPart>& parts,
-                uint32_t skip_instance_id = 0) const;
+                uint32_t skip_instance_id = 0, SweepHint* hint = nullptr) const;
 
   struct Tree;
 

@@ -75,6 +75,8 @@ void FillHit(const std::vector<GeomInfo>& geoms, unsigned geom_id, unsigned inst
   // Embree 3 reports Ng of instanced hits in the instance's object space.
   if (g.instance) n = g.normal_world_from_mesh * n;
   const float len = n.norm();
+  // Embree's Ng is (v1 - v0) x (v2 - v0), the counter-clockwise normal.
+  hit->back_face = n.dot(dir) > 0.0f;
   n = len > 0.0f ? Eigen::Vector3f(n / len) : Eigen::Vector3f(-dir);
   if (n.dot(dir) > 0.0f) n = -n;
   hit->normal_world = n;

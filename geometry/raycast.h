@@ -31,6 +31,9 @@ struct RayHit {
   uint32_t prim = 0;                                       // triangle index in its mesh
   Eigen::Vector2f barycentric = Eigen::Vector2f::Zero();   // Embree u, v
   Eigen::Vector3f normal_world = Eigen::Vector3f::Zero();  // unit geometric normal, world
+  // The triangle was met from its back: its counter-clockwise normal (v1 - v0) x (v2 - v0)
+  // pointed along the ray (normal_world is turned to face the ray either way).
+  bool back_face = false;
   bool hit() const { return id != kHitNone; }
 };
 

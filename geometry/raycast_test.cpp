@@ -51,6 +51,35 @@ Eigen::Matrix4d Pose(const Eigen::Vector3d& axis, double angle_rad, const Eigen:
   return m;
 }
 
+// RayHit::back_face tells which side of the counter-clockwise (outward) winding a ray met,
+// in the instance's turned and scaled frame; normal_world faces the ray either way.
+TEST(RaycastTest, BackFaceTellsARayThatStartedInsideAClosedMesh) {
+  RaycastDevice device;
+  RaycastMesh box(device, Box({0.1, 0.2, 0.3}));
+  RaycastScene scene(device);
+  const Eigen::Matrix4d pose = Pose({1, 2, 3}, 0.7, {0.5, -0.2, 0.3}, 1.5);
+  scene.AddInstance(box, pose, 3);
+  scene.Commit();
+  const Eigen::Vector3f centre = pose.topRightCorner<3, 1>().cast<float>();
+  for (const Eigen::Vector3f dir : {Eigen::Vector3f(0, 0, -1), Eigen::Vector3f(0.6f, 0.0f, 0.8f),
+                                    Eigen::Vector3f(-0.48f, 0.6f, -0.64f)}) {
+    Ray inside;
+    inside.origin = centre;
+    inside.dir = dir;
+    const RayHit from_inside = scene.Intersect(inside);
+    ASSERT_TRUE(from_inside.hit());
+    EXPECT_TRUE(from_inside.back_face);
+    EXPECT_LT(from_inside.normal_world.dot(dir), 0.0f);
+    Ray outside;
+    outside.origin = centre - dir;  // 1 m away: outside the 0.56 m-diagonal box
+    outside.dir = dir;
+    const RayHit from_outside = scene.Intersect(outside);
+    ASSERT_TRUE(from_outside.hit());
+    EXPECT_FALSE(from_outside.back_face);
+    EXPECT_LT(from_outside.normal_world.dot(dir), 0.0f);
+  }
+}
+
 TEST(RaycastTest, PlaneZDepthIsExactAtEveryPixel) {
   RaycastDevice device;
   RaycastMesh plane(device, Square(2.0f));
