@@ -725,7 +725,7 @@ ExactResult FingerLabeler::ExactCheck(const RotatedMaps& r, double Y, int xl, in
         rays->push_back(ray);
       }
     }
-    geometry_.raycast.IntersectMany(*rays, hits);
+    geometry_.raycast.IntersectMany(*rays, hits, CoherentPackets(geometry_.objects[target - 1]));
     if (push) {  // rays that start in or meet a wall go on through it
       for (size_t i = 0; i < rays->size(); ++i) {
         const RayHit& hit = (*hits)[i];

@@ -203,6 +203,21 @@ TEST(SweepExact, CollidesAgreesWithEveryTriangleTestedWhateverTheHint) {
   EXPECT_GT(hinted_answers, 0);
 }
 
+// Which probes go to Embree as coherent packets follows the target mesh's triangle size
+// at its world scale (scene_geometry.h): a 10 cm cube's 12 triangles are coarse; the same
+// cube scaled to 2 mm has triangles of 2 mm^2, like a scan's.
+TEST(ProbePackets, CoherentOnCoarseMeshesIncoherentOnFineOnes) {
+  for (const double scale : {1.0, 0.02}) {
+    TestScene scene;
+    scene.Add("cube", MakeBox({0.1, 0.1, 0.1}), 0.1, Translation(0, 0, 0.05));
+    scene.record().objects[0].scale = scale;
+    const SceneGeometry& g = scene.Build();
+    const double area = 0.06 * scale * scale / 12;
+    EXPECT_NEAR(g.objects[0].mean_triangle_area_m2, area, 1e-6 * area);
+    EXPECT_EQ(CoherentPackets(g.objects[0]), scale == 1.0);
+  }
+}
+
 // ---- one rule over the lip (item 4) ----
 
 // A neighbour box hanging over part of the lip ring (x from 8 mm, ring radius 10 mm) with

@@ -165,6 +165,8 @@ double SuctionEvaluator::SealScore(const Eigen::Vector3d& p, const Eigen::Vector
     return start_m - hit.t;
   };
   const double r = s.cup_radius_m;
+  const bool coherent = id >= 1 && id <= geometry_.objects.size() &&
+                        CoherentPackets(geometry_.objects[id - 1]);  // the rays land on it
   double z_min = std::numeric_limits<double>::infinity();
   double z_max = -std::numeric_limits<double>::infinity();
   // The score is 0 once m >= 2 tol, and m only grows: stop there.
@@ -172,7 +174,7 @@ double SuctionEvaluator::SealScore(const Eigen::Vector3d& p, const Eigen::Vector
     scratch->rays.clear();
     for (size_t i = begin; i < end; ++i)
       scratch->rays.push_back(make_ray(r * ring_unit_[i], lip_probe_m));
-    geometry_.raycast.IntersectMany(scratch->rays, &scratch->hits);
+    geometry_.raycast.IntersectMany(scratch->rays, &scratch->hits, coherent);
     for (const RayHit& hit : scratch->hits) {
       const double z = height(hit);
       if (!std::isfinite(z)) return false;
@@ -187,7 +189,7 @@ double SuctionEvaluator::SealScore(const Eigen::Vector3d& p, const Eigen::Vector
   if (!inner_disc_.empty()) {
     scratch->rays.clear();
     for (const Eigen::Vector2d& q : inner_disc_) scratch->rays.push_back(make_ray(q, hole_probe_m));
-    geometry_.raycast.IntersectMany(scratch->rays, &scratch->hits);
+    geometry_.raycast.IntersectMany(scratch->rays, &scratch->hits, coherent);
     for (const RayHit& hit : scratch->hits) {
       const double z = height(hit);
       if (!std::isfinite(z)) return 0.0;  // a hole, another object, or a surface above start

@@ -229,7 +229,9 @@ Integrals IntegrateBodies(const TriangleMesh& mesh, const Eigen::Vector3d& origi
 
 }  // namespace
 
-MassProperties ComputeMassProperties(const TriangleMesh& mesh, std::string* warning) {
+namespace {
+
+MassProperties SolidProperties(const TriangleMesh& mesh, std::string* warning) {
   auto warn = [&](const std::string& w) {
     if (warning) *warning += (warning->empty() ? "" : "; ") + w;
   };
@@ -262,6 +264,21 @@ MassProperties ComputeMassProperties(const TriangleMesh& mesh, std::string* warn
     mp.from_convex_hull = true;
     warn("the convex hull is flat: the mesh encloses no volume");
   }
+  return mp;
+}
+
+}  // namespace
+
+MassProperties ComputeMassProperties(const TriangleMesh& mesh, std::string* warning) {
+  MassProperties mp = SolidProperties(mesh, warning);
+  double twice_area = 0.0;
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const Eigen::Vector3d a = mesh.positions_m[t[0]].cast<double>();
+    twice_area += (mesh.positions_m[t[1]].cast<double>() - a)
+                      .cross(mesh.positions_m[t[2]].cast<double>() - a)
+                      .norm();
+  }
+  mp.surface_area_m2 = twice_area / 2;
   return mp;
 }
 

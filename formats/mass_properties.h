@@ -15,6 +15,7 @@ struct MassProperties {
   // (kg m^2 per kg/m^3); multiply by density (= mass / volume) for a real body.
   Eigen::Matrix3d inertia_per_density_at_com = Eigen::Matrix3d::Zero();
   bool from_convex_hull = false;  // the surface was open: computed from its convex hull
+  double surface_area_m2 = 0.0;   // of the mesh's own triangles (not the hull's)
   Eigen::Matrix3d InertiaAtCom(double mass_kg) const {
     return inertia_per_density_at_com * (mass_kg / volume_m3);
   }

@@ -35,6 +35,8 @@ TEST(MassProperties, BoxMatchesClosedForm) {
   ExpectMatrixNear(mp.inertia_per_density_at_com, expected, 1e-6 * expected.maxCoeff());
   // A 2 kg box: I = m (b^2 + c^2) / 12.
   EXPECT_NEAR(mp.InertiaAtCom(2.0)(0, 0), 2.0 * (0.04 + 0.01) / 12, 1e-9);
+  // Surface: 2 (ab + bc + ca) = 2 (0.06 + 0.02 + 0.03) = 0.22 m^2.
+  EXPECT_NEAR(mp.surface_area_m2, 0.22, 1e-7);
 }
 
 TEST(MassProperties, RotatedBoxInertiaRotates) {
@@ -64,6 +66,7 @@ TEST(MassProperties, SphereMatchesClosedForm) {
   EXPECT_NEAR(mp.com_in_object.norm(), 0, 1e-6 * r);
   const double i = 0.4 * v * r * r;  // 2/5 m r^2 per density
   ExpectMatrixNear(mp.inertia_per_density_at_com, i * Eigen::Matrix3d::Identity(), 4e-3 * i);
+  EXPECT_NEAR(mp.surface_area_m2, 4 * kPi * r * r, 2e-3 * 4 * kPi * r * r);
 }
 
 TEST(MassProperties, CylinderAndHollowVessel) {
@@ -102,6 +105,10 @@ TEST(MassProperties, OpenMeshFallsBackToConvexHull) {
   EXPECT_NE(warning.find("convex hull"), std::string::npos);
   EXPECT_NEAR(mp.volume_m3, 0.002, 1e-9);
   EXPECT_NEAR(mp.inertia_per_density_at_com(0, 0), 0.002 * (0.01 + 0.01) / 12, 1e-10);
+  // The area is the mesh's own (the hull's would be the whole box's 0.1 m^2): one
+  // triangle of a 0.1 x 0.1 or 0.2 x 0.1 face is missing.
+  EXPECT_LT(mp.surface_area_m2, 0.1 - 0.005 + 1e-9);
+  EXPECT_GT(mp.surface_area_m2, 0.1 - 0.01 - 1e-9);
 }
 
 TEST(ConvexHull, CubeCornersAndInteriorPoints) {

@@ -315,13 +315,14 @@ bool RaycastScene::Occluded(const Ray& ray) const {
   return r.tfar < 0.0f;  // Embree sets tfar = -inf on an occluded ray
 }
 
-void RaycastScene::IntersectMany(const std::vector<Ray>& rays, std::vector<RayHit>* hits) const {
+void RaycastScene::IntersectMany(const std::vector<Ray>& rays, std::vector<RayHit>* hits,
+                                 bool coherent) const {
   RequireCommitted(impl_->committed);
   hits->resize(rays.size());  // every element is overwritten below
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  // Callers pass tiles of neighbouring pixels: tell Embree the packets are coherent.
-  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  context.flags =
+      coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
   alignas(64) RTCRayHit16 rh;
   alignas(64) int valid[16];
   for (size_t start = 0; start < rays.size(); start += 16) {

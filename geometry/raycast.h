@@ -87,7 +87,11 @@ class RaycastScene {
   bool Occluded(const Ray& ray) const;
   // Many rays at once through 16-wide packets; hits->size() becomes rays.size(). Equals
   // Intersect() ray by ray (tested). Single-threaded: callers split work across threads.
-  void IntersectMany(const std::vector<Ray>& rays, std::vector<RayHit>* hits) const;
+  // `coherent`: Embree's flag for packets of neighbouring rays (a tile of pixels); false
+  // traces each packet as incoherent rays, faster where its rays part in the hierarchy
+  // (CoherentPackets, scene_geometry.h).
+  void IntersectMany(const std::vector<Ray>& rays, std::vector<RayHit>* hits,
+                     bool coherent = true) const;
   void OccludedMany(const std::vector<Ray>& rays, std::vector<uint8_t>* occluded) const;
 
   struct Impl;

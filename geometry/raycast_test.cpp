@@ -180,26 +180,29 @@ TEST(RaycastTest, PacketEqualsSingleRay) {
       rays.push_back(r);
     }
   }
-  std::vector<RayHit> hits;
-  scene.IntersectMany(rays, &hits);
-  ASSERT_EQ(hits.size(), rays.size());
   std::vector<uint8_t> occluded;
   scene.OccludedMany(rays, &occluded);
-  int object_hits = 0, bin_hits = 0;
-  for (size_t i = 0; i < rays.size(); ++i) {
-    const RayHit single = scene.Intersect(rays[i]);
-    ASSERT_EQ(hits[i].id, single.id) << "ray " << i;
-    ASSERT_EQ(hits[i].t, single.t) << "ray " << i;
-    ASSERT_EQ(hits[i].prim, single.prim) << "ray " << i;
-    ASSERT_EQ(hits[i].barycentric, single.barycentric) << "ray " << i;
-    ASSERT_EQ(hits[i].normal_world, single.normal_world) << "ray " << i;
-    ASSERT_EQ(occluded[i] != 0, scene.Occluded(rays[i])) << "ray " << i;
-    ASSERT_EQ(occluded[i] != 0, single.hit()) << "ray " << i;
-    object_hits += single.id >= 1 && single.id <= 12;
-    bin_hits += single.id == kHitBin;
+  for (const bool coherent : {true, false}) {
+    std::vector<RayHit> hits;
+    scene.IntersectMany(rays, &hits, coherent);
+    ASSERT_EQ(hits.size(), rays.size());
+    int object_hits = 0, bin_hits = 0;
+    for (size_t i = 0; i < rays.size(); ++i) {
+      const RayHit single = scene.Intersect(rays[i]);
+      ASSERT_EQ(hits[i].id, single.id) << "ray " << i << ", coherent " << coherent;
+      ASSERT_EQ(hits[i].t, single.t) << "ray " << i << ", coherent " << coherent;
+      ASSERT_EQ(hits[i].prim, single.prim) << "ray " << i << ", coherent " << coherent;
+      ASSERT_EQ(hits[i].barycentric, single.barycentric) << "ray " << i;
+      ASSERT_EQ(hits[i].normal_world, single.normal_world) << "ray " << i;
+      ASSERT_EQ(hits[i].back_face, single.back_face) << "ray " << i;
+      ASSERT_EQ(occluded[i] != 0, scene.Occluded(rays[i])) << "ray " << i;
+      ASSERT_EQ(occluded[i] != 0, single.hit()) << "ray " << i;
+      object_hits += single.id >= 1 && single.id <= 12;
+      bin_hits += single.id == kHitBin;
+    }
+    EXPECT_GT(object_hits, 200);  // the test means something only if both kinds are hit
+    EXPECT_GT(bin_hits, 200);
   }
-  EXPECT_GT(object_hits, 200);  // the test means something only if both kinds are hit
-  EXPECT_GT(bin_hits, 200);
 }
 
 TEST(RaycastTest, MisuseThrowsWorkError) {

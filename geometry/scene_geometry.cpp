@@ -1,6 +1,7 @@
 #include "geometry/scene_geometry.h"
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <string>
 
 #include "formats/error.h"
@@ -121,6 +122,12 @@ std::unique_ptr<SceneGeometry> BuildSceneGeometry(const RaycastDevice& device,
     g.com_in_world =
         (world_from_mesh * asset.mass_properties.com_in_object.homogeneous()).head<3>();
     g.material = object.material;
+    if (!asset.mesh.triangles.empty()) {
+      const double linear_scale =
+          std::cbrt(std::abs(world_from_mesh.topLeftCorner<3, 3>().determinant()));
+      g.mean_triangle_area_m2 = asset.mass_properties.surface_area_m2 * linear_scale *
+                                linear_scale / static_cast<double>(asset.mesh.triangles.size());
+    }
     geometry->raycast.AddInstance(*meshes.meshes[a], world_from_mesh, g.instance_id);
     geometry->objects.push_back(g);
   }

@@ -26,7 +26,19 @@ struct ObjectGeometry {
   double mass_kg = 0.0;
   Eigen::Vector3d com_in_world = Eigen::Vector3d::Zero();
   MaterialClass material = MaterialClass::kOther;
+  double mean_triangle_area_m2 = 0.0;  // of the mesh at its world scale
 };
+
+// Whether 16-ray packets of the labels' probes (a suction cup's ring, a finger pad's grid:
+// rays a few millimetres apart) that land on `object` are traced as one coherent packet
+// (Embree's packet traversal) or with the incoherent flag. Packets pay off where a packet's
+// rays share the hierarchy's leaves: on meshes whose triangles average at least
+// kCoherentPacketTriangleArea_m2 (CAD-like models); on finer meshes (scans) the rays part in
+// the hierarchy. The hits are the same either way up to float rounding of t.
+constexpr double kCoherentPacketTriangleArea_m2 = 16e-6;  // a 4 x 4 mm square
+inline bool CoherentPackets(const ObjectGeometry& object) {
+  return object.mean_triangle_area_m2 >= kCoherentPacketTriangleArea_m2;
+}
 
 struct SceneGeometry {
   RaycastScene raycast;
