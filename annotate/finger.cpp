@@ -936,12 +936,17 @@ void FingerLabeler::Run(int threads, int stride_option, ViewRecord* view, Finger
   if (!pixels_.empty() && !depths_.empty()) {
     BuildHeightMap(threads, stats);
     BuildTasks();
-    std::vector<BinResult> results(pixels_.size() * kNumAngleBins);
+    // Reused view after view by the calling thread (tens of MB: fresh ones cost their page
+    // faults every view).
+    // (A reference: the workers below must write into the calling thread's buffer.)
+    thread_local std::vector<BinResult> results_buffer;
+    std::vector<BinResult>& results = results_buffer;
+    results.assign(pixels_.size() * kNumAngleBins, BinResult{});
     std::vector<FingerLabelStats> worker_stats(threads);
     auto run_tasks = [&](const std::vector<AngleTask>& tasks, bool push) {
       std::atomic<size_t> next_task{0};
       ParallelFor(threads, threads, [&](int worker) {
-        RotatedMaps maps;
+        thread_local RotatedMaps maps;  // reused task after task, view after view
         FingerLabelStats* ws = &worker_stats[worker];
         for (size_t t = next_task++; t < tasks.size(); t = next_task++) {
           if (tasks[t].items.empty()) continue;
