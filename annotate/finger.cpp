@@ -704,9 +704,10 @@ ExactResult FingerLabeler::ExactCheck(const RotatedMaps& r, double Y, int xl, in
   ExactResult result;
   double t_side[2] = {0.0, 0.0};
   double q_side[2] = {0.0, 0.0};
-  // One side at a time, 16 rays each (one coherent Embree packet): a grid over the whole
-  // pad, kPadColumns across its width (edge to edge) x kPadRows heights from the tip up to
-  // the top of the 2.5D contact (or the pad's end). The first side that fails ends the check.
+  // One side at a time, 16 rays each (one Embree packet, coherent on coarse meshes:
+  // CoherentPackets): a grid over the whole pad, kPadColumns across its width (edge to edge) x
+  // kPadRows heights from the tip up to the top of the 2.5D contact (or the pad's end). The first
+  // side that fails ends the check.
   for (int side = 0; side < 2; ++side) {
     const double top = side == 0 ? top_l : top_r;
     const double lo = level - kPadInset_m;

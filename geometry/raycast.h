@@ -89,7 +89,9 @@ class RaycastScene {
   // Intersect() ray by ray (tested). Single-threaded: callers split work across threads.
   // `coherent`: Embree's flag for packets of neighbouring rays (a tile of pixels); false
   // traces each packet as incoherent rays, faster where its rays part in the hierarchy
-  // (CoherentPackets, scene_geometry.h).
+  // (CoherentPackets, scene_geometry.h). On a YCB scene the coherent path differed from
+  // Intersect() on 2 of millions of short rays (a tie between two triangles, one missed
+  // hit); the incoherent path matched it on every ray compared.
   void IntersectMany(const std::vector<Ray>& rays, std::vector<RayHit>* hits,
                      bool coherent = true) const;
   void OccludedMany(const std::vector<Ray>& rays, std::vector<uint8_t>* occluded) const;
