@@ -938,8 +938,7 @@ void FingerLabeler::Run(int threads, int stride_option, ViewRecord* view, Finger
     BuildHeightMap(threads, stats);
     BuildTasks();
     // Reused view after view by the calling thread (tens of MB: fresh ones cost their page
-    // faults every view).
-    // (A reference: the workers below must write into the calling thread's buffer.)
+    // faults every view); a reference, so the workers below write into this thread's one.
     thread_local std::vector<BinResult> results_buffer;
     std::vector<BinResult>& results = results_buffer;
     results.assign(pixels_.size() * kNumAngleBins, BinResult{});

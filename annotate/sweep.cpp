@@ -248,30 +248,41 @@ bool SweepIndex::Collides(const Eigen::Matrix3d& world_from_gripper_rot,
   }
   const uint32_t all = n_parts == 32 ? 0xFFFFFFFFu : ((1u << n_parts) - 1);
   const Eigen::Matrix3d gripper_from_world = world_from_gripper_rot.transpose();
+  // Mesh frame -> gripper frame of an instance: q = A v + t.
+  auto to_gripper = [&](const Instance& inst, Eigen::Matrix3d* A, Eigen::Vector3d* t) {
+    *A = gripper_from_world * inst.linear;
+    *t = gripper_from_world * (inst.translation - gripper_origin_world);
+  };
+  // Whether triangle i of `tree` meets any part of `mask`.
+  auto triangle_meets = [&](const Tree& tree, int i, const Eigen::Matrix3d& A,
+                            const Eigen::Vector3d& t, uint32_t mask) {
+    const auto& tri = tree.triangles[i];
+    const Eigen::Vector3d a = A * tri[0].cast<double>() + t;
+    const Eigen::Vector3d b = A * tri[1].cast<double>() + t;
+    const Eigen::Vector3d c = A * tri[2].cast<double>() + t;
+    for (int k = 0; k < n_parts; ++k) {
+      if ((mask & (1u << k)) && TriangleMeetsPart(a, b, c, parts[k])) return true;
+    }
+    return false;
+  };
   // The hinted triangle first: a hit there is the answer.
   if (hint != nullptr && hint->instance >= 0 &&
       hint->instance < static_cast<int>(instances_.size())) {
     const Instance& inst = instances_[hint->instance];
-    const int i = hint->triangle;
-    if ((skip_instance_id == 0 || inst.id != skip_instance_id) && i >= 0 &&
-        i < static_cast<int>(inst.tree->triangles.size())) {
-      const Eigen::Matrix3d A = gripper_from_world * inst.linear;
-      const Eigen::Vector3d t = gripper_from_world * (inst.translation - gripper_origin_world);
-      const auto& tri = inst.tree->triangles[i];
-      const Eigen::Vector3d a = A * tri[0].cast<double>() + t;
-      const Eigen::Vector3d b = A * tri[1].cast<double>() + t;
-      const Eigen::Vector3d c = A * tri[2].cast<double>() + t;
-      for (int k = 0; k < n_parts; ++k) {
-        if (TriangleMeetsPart(a, b, c, parts[k])) return true;
-      }
+    if ((skip_instance_id == 0 || inst.id != skip_instance_id) && hint->triangle >= 0 &&
+        hint->triangle < static_cast<int>(inst.tree->triangles.size())) {
+      Eigen::Matrix3d A;
+      Eigen::Vector3d t;
+      to_gripper(inst, &A, &t);
+      if (triangle_meets(*inst.tree, hint->triangle, A, t, all)) return true;
     }
   }
   for (size_t n = 0; n < instances_.size(); ++n) {
     const Instance& inst = instances_[n];
     if (skip_instance_id != 0 && inst.id == skip_instance_id) continue;
-    // mesh frame -> gripper frame: q = A v + t.
-    const Eigen::Matrix3d A = gripper_from_world * inst.linear;
-    const Eigen::Vector3d t = gripper_from_world * (inst.translation - gripper_origin_world);
+    Eigen::Matrix3d A;
+    Eigen::Vector3d t;
+    to_gripper(inst, &A, &t);
     const Eigen::Matrix3d A_abs = A.cwiseAbs();
     // Each part's bounds in the mesh frame (v = A^T (q - t)): a node box apart from them
     // misses the part, whatever the gripper frame says (the separating axes of the mesh
@@ -333,15 +344,9 @@ bool SweepIndex::Collides(const Eigen::Matrix3d& world_from_gripper_rot,
         continue;
       }
       for (int i = node.first; i < node.first + node.count; ++i) {
-        const auto& tri = tree.triangles[i];
-        const Eigen::Vector3d a = A * tri[0].cast<double>() + t;
-        const Eigen::Vector3d b = A * tri[1].cast<double>() + t;
-        const Eigen::Vector3d c = A * tri[2].cast<double>() + t;
-        for (int k = 0; k < n_parts; ++k) {
-          if ((mask & (1u << k)) && TriangleMeetsPart(a, b, c, parts[k])) {
-            if (hint != nullptr) *hint = {static_cast<int>(n), i};
-            return true;
-          }
+        if (triangle_meets(tree, i, A, t, mask)) {
+          if (hint != nullptr) *hint = {static_cast<int>(n), i};
+          return true;
         }
       }
     }

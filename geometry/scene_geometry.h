@@ -34,7 +34,8 @@ struct ObjectGeometry {
 // (Embree's packet traversal) or with the incoherent flag. Packets pay off where a packet's
 // rays share the hierarchy's leaves: on meshes whose triangles average at least
 // kCoherentPacketTriangleArea_m2 (CAD-like models); on finer meshes (scans) the rays part in
-// the hierarchy. The hits are the same either way up to float rounding of t.
+// the hierarchy. The two can differ on rare rays through shared edges (raycast.h,
+// IntersectMany).
 constexpr double kCoherentPacketTriangleArea_m2 = 16e-6;  // a 4 x 4 mm square
 inline bool CoherentPackets(const ObjectGeometry& object) {
   return object.mean_triangle_area_m2 >= kCoherentPacketTriangleArea_m2;
