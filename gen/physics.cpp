@@ -167,22 +167,36 @@ std::string PhysicsOptions::ResolvedCacheDir() const {
 
 namespace {
 
-btVector3 ToBt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
+// Bullet's length unit is the centimetre: lengths, speeds and rolling-friction levers are
+// scaled by kBtPerM on the way in and back on the way out; masses stay in kg. Debian's
+// Bullet is single precision, and its GJK stops on absolute tolerances sized for objects
+// about one unit across: in metres, the distance it reported between a point and a 64-vertex
+// hull of a 6 x 18 cm object was up to 18 mm off (resting proxies interpenetrated 2-5 mm
+// while their contacts read 0 mm); in centimetres at most 0.01 mm.
+constexpr double kBtPerM = 100.0;
 
+btVector3 ToBt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
+// A point or length vector in metres, in Bullet units.
+btVector3 MetresToBt(const Eigen::Vector3d& v_m) { return ToBt(v_m * kBtPerM); }
+// Bullet units (lengths, speeds) back to metres.
+double BtToMetres(btScalar x) { return static_cast<double>(x) / kBtPerM; }
+
+// A Bullet pose with its translation in metres.
 Eigen::Matrix4d FromBt(const btTransform& t) {
   Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
   const btMatrix3x3& b = t.getBasis();
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) m(r, c) = b[r][c];
-    m(r, 3) = t.getOrigin()[r];
+    m(r, 3) = BtToMetres(t.getOrigin()[r]);
   }
   return m;
 }
 
+// A pose with its translation in metres, as a Bullet pose.
 btTransform PoseToBt(const Eigen::Matrix4d& m) {
   btMatrix3x3 basis(m(0, 0), m(0, 1), m(0, 2), m(1, 0), m(1, 1), m(1, 2), m(2, 0), m(2, 1),
                     m(2, 2));
-  return btTransform(basis, btVector3(m(0, 3), m(1, 3), m(2, 3)));
+  return btTransform(basis, MetresToBt(m.topRightCorner<3, 1>()));
 }
 
 Eigen::Matrix4d InverseRigid(const Eigen::Matrix4d& m) {
@@ -217,7 +231,9 @@ class World {
  public:
   explicit World(const PhysicsOptions& o)
       : dispatcher_(&config_), world_(&dispatcher_, &broadphase_, &solver_, &config_) {
-    world_.setGravity(btVector3(0, 0, -o.gravity_m_s2));
+    world_.setGravity(btVector3(0, 0, -o.gravity_m_s2 * kBtPerM));
+    // Bullet's default: no bounce below 0.2 m/s.
+    world_.getSolverInfo().m_restitutionVelocityThreshold = 0.2 * kBtPerM;
     world_.getSolverInfo().m_numIterations = o.solver_iterations;
     // Two friction directions with cached directions: without them piles creep for seconds.
     world_.getSolverInfo().m_solverMode |=
@@ -265,10 +281,10 @@ void MakeShape(const CollisionModel& model, double scale, double margin_m, Body*
     auto hull = std::make_unique<btConvexHullShape>();
     for (const auto& v : part) {
       Eigen::Vector3d p_in_body = axes_t * (v.cast<double>() - com) * scale;
-      hull->addPoint(ToBt(p_in_body), false);
+      hull->addPoint(MetresToBt(p_in_body), false);
     }
     hull->recalcLocalAabb();
-    hull->setMargin(margin_m);
+    hull->setMargin(margin_m * kBtPerM);
     return hull;
   };
   if (model.parts_in_object_m.size() == 1) {
@@ -283,7 +299,7 @@ void MakeShape(const CollisionModel& model, double scale, double margin_m, Body*
     body->children.push_back(hull_of(part));
     compound->addChildShape(identity, body->children.back().get());
   }
-  compound->setMargin(margin_m);
+  compound->setMargin(margin_m * kBtPerM);
   body->shape = std::move(compound);
 }
 
@@ -334,8 +350,8 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
   };
   World world(po);
   auto add_box = [&](const Eigen::Vector3d& size_m, const Eigen::Vector3d& centre_in_bin) {
-    auto box = std::make_unique<btBoxShape>(ToBt(size_m / 2));
-    box->setMargin(std::min(po.collision_margin_m, 0.25 * size_m.minCoeff()));
+    auto box = std::make_unique<btBoxShape>(MetresToBt(size_m / 2));
+    box->setMargin(std::min(po.collision_margin_m, 0.25 * size_m.minCoeff()) * kBtPerM);
     Eigen::Matrix4d bin_from_box = Eigen::Matrix4d::Identity();
     bin_from_box.topRightCorner<3, 1>() = centre_in_bin;
     return world.AddStatic(std::move(box), PoseToBt(bin.world_from_bin * bin_from_box),
@@ -353,8 +369,8 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
   {
     btTransform identity;
     identity.setIdentity();
-    world.AddStatic(std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), -t), identity,
-                    bin_options.friction, bin_options.restitution);
+    world.AddStatic(std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), -t * kBtPerM),
+                    identity, bin_options.friction, bin_options.restitution);
   }
 
   // The objects: count, assets by weight, scale jitter.
@@ -389,7 +405,8 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
     // 240 Hz); resting poses depend on mass and geometry only.
     const double sim_mass_kg = std::max(b.mass_kg, po.min_sim_mass_kg);
     btVector3 inertia =
-        ToBt(model.principal_inertia_per_kg * (po.inertia_scale * sim_mass_kg * b.scale * b.scale));
+        ToBt(model.principal_inertia_per_kg *
+             (po.inertia_scale * sim_mass_kg * b.scale * b.scale * kBtPerM * kBtPerM));
     btRigidBody::btRigidBodyConstructionInfo info(sim_mass_kg, nullptr, b.shape.get(), inertia);
     info.m_friction = std::sqrt(assets.assets[pick].spec.friction);  // see AddStatic
     info.m_restitution = std::sqrt(assets.assets[pick].spec.restitution);
@@ -398,17 +415,17 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
     const double rolling_m = model.flat_sided
                                  ? std::min(po.rolling_friction, po.flat_rolling_friction)
                                  : po.rolling_friction;
-    info.m_rollingFriction = rolling_m;
-    info.m_spinningFriction = rolling_m;
+    info.m_rollingFriction = rolling_m * kBtPerM;  // a lever: a length
+    info.m_spinningFriction = rolling_m * kBtPerM;
     info.m_linearDamping = po.linear_damping;
     info.m_angularDamping = po.angular_damping;
-    info.m_linearSleepingThreshold = po.settle_linear_speed_m_s;
+    info.m_linearSleepingThreshold = po.settle_linear_speed_m_s * kBtPerM;
     info.m_angularSleepingThreshold = po.settle_angular_speed_rad_s;
     b.body = std::make_unique<btRigidBody>(info);
     // Thin objects falling fast would tunnel through a wall in one step without CCD.
     double thin_m = std::max(1e-3, model.min_half_extent_m * b.scale);
-    b.body->setCcdMotionThreshold(thin_m);
-    b.body->setCcdSweptSphereRadius(0.5 * thin_m);
+    b.body->setCcdMotionThreshold(thin_m * kBtPerM);
+    b.body->setCcdSweptSphereRadius(0.5 * thin_m * kBtPerM);
   }
 
   // Spawning in waves above everything already in the world, so nothing starts overlapping.
@@ -418,7 +435,8 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
     double base_z = wall_h;
     for (const Body& b : bodies) {
       if (!b.in_world) continue;
-      base_z = std::max(base_z, b.body->getWorldTransform().getOrigin().z() + b.radius_m);
+      base_z =
+          std::max(base_z, BtToMetres(b.body->getWorldTransform().getOrigin().z()) + b.radius_m);
     }
     base_z += po.spawn_clearance_m;
     std::vector<Eigen::Vector4d> placed;  // x, y, z (bin frame), radius
@@ -445,8 +463,7 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
       }
       placed.emplace_back(x, y, z, r);
       Eigen::Vector4d p_in_world = bin.world_from_bin * Eigen::Vector4d(x, y, z, 1);
-      btTransform pose(UniformRotation(&spawn_rng),
-                       btVector3(p_in_world.x(), p_in_world.y(), p_in_world.z()));
+      btTransform pose(UniformRotation(&spawn_rng), MetresToBt(p_in_world.head<3>()));
       if (start_world_from_object) {
         pose = PoseToBt((*start_world_from_object)[next_spawn] * ScaledObjectFromBody(b));
       }
@@ -462,8 +479,10 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
   auto spawn_zone_clear = [&]() {
     for (const Body& b : bodies) {
       if (!b.in_world) continue;
-      const btVector3& c = b.body->getWorldTransform().getOrigin();
-      if (c.z() - b.radius_m > wall_h && b.body->getLinearVelocity().length() > 0.1) return false;
+      const double z_m = BtToMetres(b.body->getWorldTransform().getOrigin().z());
+      if (z_m - b.radius_m > wall_h && BtToMetres(b.body->getLinearVelocity().length()) > 0.1) {
+        return false;
+      }
     }
     return true;
   };
@@ -508,7 +527,7 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
       if (!bodies[i].in_world) continue;
       const btTransform& now = bodies[i].body->getWorldTransform();
       const btTransform& then = poses[i];
-      const double shift = (now.getOrigin() - then.getOrigin()).length();
+      const double shift = BtToMetres((now.getOrigin() - then.getOrigin()).length());
       const double turn = (then.getRotation().inverse() * now.getRotation()).getAngle();
       worst = std::max(worst, shift + bodies[i].radius_m * std::min(turn, 2 * kPi - turn));
     }
@@ -557,7 +576,7 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
       bool all_calm = true;
       for (const Body& b : bodies) {
         if (!b.in_world) continue;
-        if (b.body->getLinearVelocity().length() >= po.settle_linear_speed_m_s ||
+        if (BtToMetres(b.body->getLinearVelocity().length()) >= po.settle_linear_speed_m_s ||
             b.body->getAngularVelocity().length() >= po.settle_angular_speed_rad_s) {
           all_calm = false;
           break;
@@ -623,8 +642,8 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
     std::vector<bool> remove(count, false);
     for (int i = 0; i < count; ++i) {
       if (!bodies[i].in_world) continue;
-      btVector3 c = bodies[i].body->getWorldTransform().getOrigin();
-      Eigen::Vector4d c_in_bin = bin_from_world * Eigen::Vector4d(c.x(), c.y(), c.z(), 1);
+      const Eigen::Vector4d c_in_bin =
+          bin_from_world * FromBt(bodies[i].body->getWorldTransform()).col(3);
       if (std::abs(c_in_bin.x()) > hx || std::abs(c_in_bin.y()) > hy || c_in_bin.z() < 0) {
         remove[i] = true;
       }
@@ -640,9 +659,11 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
       if (i < 0) continue;
       for (int p = 0; p < manifold->getNumContacts(); ++p) {
         const btManifoldPoint& point = manifold->getContactPoint(p);
-        if (point.getDistance() > 2 * po.collision_margin_m) continue;
+        if (BtToMetres(point.getDistance()) > 2 * po.collision_margin_m) continue;
         const btVector3& q = is_wall(a) ? point.getPositionWorldOnA() : point.getPositionWorldOnB();
-        Eigen::Vector4d q_in_bin = bin_from_world * Eigen::Vector4d(q.x(), q.y(), q.z(), 1);
+        Eigen::Vector4d q_in_bin =
+            bin_from_world *
+            Eigen::Vector4d(BtToMetres(q.x()), BtToMetres(q.y()), BtToMetres(q.z()), 1);
         if (q_in_bin.z() > wall_h - 0.5 * t) remove[i] = true;
       }
     }

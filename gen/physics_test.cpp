@@ -177,6 +177,38 @@ TEST(PhysicsTest, TwentySampleObjectsRestInsideTheBinAndMeshContactsAreMeasured)
   EXPECT_LE(scene.separation.max_shift_m, 0.02 + 1e-6);
 }
 
+// Resting proxies do not pass into each other: smooth convex objects (spheres and cylinders,
+// hulls of at most hull_max_vertices) settled in a pile overlap on their render meshes by no
+// more than what the two meshes stick out of their proxies, and sink into the floor by no
+// more than one mesh does. With Bullet in metres its GJK misread hull distances by
+// millimetres and these piles overlapped by 2-4 mm beyond that bound.
+TEST(PhysicsTest, RestingProxiesDoNotPassIntoEachOther) {
+  TempDir cache("smooth");
+  PhysicsOptions physics = TestPhysics(cache.str());
+  AssetLibrary assets;
+  assets.assets.push_back(MakeProceduralAsset("sphere", MakeSphere(0.03), 0.2));
+  assets.assets.push_back(MakeProceduralAsset("cylinder", MakeCylinder(0.025, 0.09), 0.3));
+  assets.assets.push_back(MakeProceduralAsset("flat_cylinder", MakeCylinder(0.04, 0.03), 0.4));
+  const CollisionLibrary lib = CollisionLibrary::Build(assets, physics, 1);
+  double outside_m = 0.0;
+  for (size_t a = 0; a < assets.assets.size(); ++a) {
+    ASSERT_EQ(lib.models[a].kind, CollisionShape::kHull);
+    outside_m = std::max(outside_m, MeshOutsideProxyM(lib.models[a], assets.assets[a].mesh,
+                                                      physics.collision_margin_m));
+  }
+  ObjectSamplingOptions objects;
+  objects.count_min = objects.count_max = 16;
+  for (int s = 0; s < 3; ++s) {
+    const SettledScene scene = SimulateScene(assets, lib, BinOptions(), objects, physics, 21, s);
+    EXPECT_TRUE(scene.static_rest) << "scene " << s;
+    const meshcheck::Result check = meshcheck::Check(scene.objects, scene.bin, assets);
+    EXPECT_LE(check.overlap_m, 2 * outside_m + 2e-4)
+        << "scene " << s << ": " << check.worst_overlap;
+    EXPECT_LE(check.floor_m, outside_m + 2e-4) << "scene " << s;
+    EXPECT_LE(scene.contacts.max_overlap_m, 2 * outside_m + 2e-4) << "scene " << s;
+  }
+}
+
 // "Settled" also means still: nothing moved more than settle_still_m within
 // settle_duration_s, whatever the speeds (a 6 g sponge jittering in place between 0.4 kg
 // boxes, at 16 mm/s but 0.5 mm net, never passed the speed test in YCB piles). Speed
