@@ -105,14 +105,84 @@ Points ReduceHull(const Points& points, int max_vertices) {
   return out;
 }
 
-// A hull part for simulation: <= max_vertices, shrunk by the margin Bullet adds back.
-Points MakePart(const Points& points, const PhysicsOptions& options) {
+// The distance (metres) by which the farthest of `points` lies outside the proxy Bullet
+// simulates for `parts`: each part's hull grown by `margin_m`. Exact: distance to each hull
+// surface, inside test, minus the margin.
+double OutsideHullsM(const std::vector<Points>& parts, const std::vector<double>& margins_m,
+                     const Points& points) {
+  std::vector<std::unique_ptr<SurfaceQuery>> hulls;
+  std::vector<double> hull_margins_m;
+  for (size_t p = 0; p < parts.size(); ++p) {
+    btConvexHullComputer hull;
+    if (!ComputeHull(parts[p], 0.0, &hull)) continue;
+    hull_margins_m.push_back(margins_m[p]);
+    TriangleMesh hull_mesh;
+    hull_mesh.positions_m = HullVertices(hull);
+    hull_mesh.triangles = HullTriangles(hull);
+    hulls.push_back(std::make_unique<SurfaceQuery>(hull_mesh));
+  }
+  double worst = 0.0;
+  for (const auto& v : points) {
+    double best = 1e30;
+    for (size_t h = 0; h < hulls.size(); ++h) {
+      if (hulls[h]->Inside(v)) {
+        best = 0;
+        break;
+      }
+      best = std::min<double>(best, hulls[h]->Distance(v, 1.0f) - hull_margins_m[h]);
+    }
+    worst = std::max(worst, best);
+  }
+  return worst;
+}
+
+// A convex part as Bullet simulates it: hull vertices shrunk by the margin it adds back.
+struct Part {
+  Points vertices;
+  double margin_m = 0.0;
+};
+
+// A hull part for simulation. Its margin is collision_margin_m, or a half or a quarter of it
+// where the margin would round the hull's sharp edges (a right angle loses 0.41x the margin,
+// a thin wedge several times it) off by more than hull_tolerance_m. Its vertex count is the
+// fewest (32, 64, ... up to hull_max_vertices) that leave no point of `points` more than
+// hull_tolerance_m outside the simulated surface, or no more than 1.25x what the rounding
+// alone leaves. The farthest point of a set from a convex body is a vertex of the set's
+// hull, so only those vertices are measured.
+Part MakePart(const Points& points, const PhysicsOptions& options) {
   btConvexHullComputer hull;
   if (!ComputeHull(points, 0.0, &hull)) return {};
-  Points reduced = ReduceHull(HullVertices(hull), options.hull_max_vertices);
-  btConvexHullComputer shrunk;
-  if (!ComputeHull(reduced, options.collision_margin_m, &shrunk)) return reduced;
-  return ReduceHull(HullVertices(shrunk), options.hull_max_vertices);
+  const Points hull_vertices = HullVertices(hull);
+  // The hull shrunk by a margin, and what the margin's rounding alone leaves outside.
+  auto shrink = [&](double margin_m, double* rounding_m) {
+    btConvexHullComputer shrunk;
+    Points out =
+        ComputeHull(hull_vertices, margin_m, &shrunk) ? HullVertices(shrunk) : hull_vertices;
+    *rounding_m = OutsideHullsM({out}, {margin_m}, hull_vertices);
+    return out;
+  };
+  const double tolerance_m = options.hull_tolerance_m;
+  double margin_m = options.collision_margin_m;
+  double rounding_m = 0.0;
+  Points shrunk = shrink(margin_m, &rounding_m);
+  for (int halvings = 0; halvings < 2 && rounding_m > tolerance_m; ++halvings) {
+    double thinner_rounding_m = 0.0;
+    Points thinner = shrink(0.5 * margin_m, &thinner_rounding_m);
+    if (thinner_rounding_m >= rounding_m) break;
+    margin_m *= 0.5;
+    shrunk = std::move(thinner);
+    rounding_m = thinner_rounding_m;
+  }
+  // Reductions of the shrunk hull are inscribed in it: n vertices at most.
+  const double enough_m = std::max(tolerance_m, 1.25 * rounding_m);
+  const int cap = options.hull_max_vertices;
+  for (int n = std::min(32, cap);; n = std::min(2 * n, cap)) {
+    Part part{ReduceHull(shrunk, n), margin_m};
+    if (n >= cap || static_cast<int>(shrunk.size()) <= n ||
+        OutsideHullsM({part.vertices}, {margin_m}, hull_vertices) <= enough_m) {
+      return part;
+    }
+  }
 }
 
 struct IndexedMesh {
@@ -184,8 +254,8 @@ IndexedMesh SimplifyForDecomposition(const TriangleMesh& mesh, int max_triangles
   return ClusterVertices(mesh, size_m / 8);
 }
 
-std::vector<Points> Decompose(const TriangleMesh& mesh, const SurfaceQuery& surface,
-                              const PhysicsOptions& options) {
+std::vector<Part> Decompose(const TriangleMesh& mesh, const SurfaceQuery& surface,
+                            const PhysicsOptions& options) {
   IndexedMesh simple = SimplifyForDecomposition(mesh, options.decomposition_max_triangles);
   std::vector<HACD::Vec3<HACD::Real>> points;
   points.reserve(simple.positions.size());
@@ -201,14 +271,14 @@ std::vector<Points> Decompose(const TriangleMesh& mesh, const SurfaceQuery& surf
   hacd.SetCompacityWeight(0.1);
   hacd.SetVolumeWeight(0.0);
   hacd.SetNClusters(static_cast<size_t>(options.decomposition_max_parts));
-  hacd.SetNVerticesPerCH(static_cast<size_t>(options.hull_max_vertices));
+  hacd.SetNVerticesPerCH(static_cast<size_t>(std::min(options.hull_max_vertices, 64)));
   // Merging is driven by the cluster count alone: no concavity stop, so a decomposition has
   // exactly decomposition_max_parts parts unless the surface has fewer patches.
   hacd.SetConcavity(1e12);
   hacd.SetAddExtraDistPoints(false);
   hacd.SetAddNeighboursDistPoints(false);
   hacd.SetAddFacesPoints(false);
-  std::vector<Points> parts;
+  std::vector<Part> parts;
   if (!hacd.Compute()) return parts;
   // Each part is the hull of the *input* vertices whose merged vertex lies on one of the
   // part's triangles: hulls of the simplified mesh lie up to a grid cell inside the surface
@@ -250,8 +320,8 @@ std::vector<Points> Decompose(const TriangleMesh& mesh, const SurfaceQuery& surf
   }
   for (const Points& part : members) {
     if (part.size() < 4) continue;
-    Points made = MakePart(part, options);
-    if (made.size() >= 4) parts.push_back(std::move(made));
+    Part made = MakePart(part, options);
+    if (made.vertices.size() >= 4) parts.push_back(std::move(made));
   }
   return parts;
 }
@@ -262,9 +332,9 @@ std::string CacheParams(const Asset& asset, const PhysicsOptions& o) {
   char text[256];
   std::snprintf(text, sizeof(text),
                 "hacd3 metres_per_unit=%.17g max_parts=%d max_vertices=%d max_triangles=%d "
-                "margin_m=%.17g",
+                "margin_m=%.17g hull_tolerance_m=%.17g",
                 asset.spec.metres_per_unit, o.decomposition_max_parts, o.hull_max_vertices,
-                o.decomposition_max_triangles, o.collision_margin_m);
+                o.decomposition_max_triangles, o.collision_margin_m, o.hull_tolerance_m);
   return text;
 }
 
@@ -274,10 +344,10 @@ std::string CachePath(const std::string& dir, const Asset& asset, const std::str
   return (fs::path(dir) / (asset.sha256 + "-" + hash + ".hulls")).string();
 }
 
-constexpr const char* kCacheMagic = "bingrasp-collision-cache 1";
+constexpr const char* kCacheMagic = "bingrasp-collision-cache 2";
 
 // Reads a cache entry; false if missing. A malformed entry sets *corrupt.
-bool ReadCache(const std::string& path, const std::string& params, std::vector<Points>* parts,
+bool ReadCache(const std::string& path, const std::string& params, std::vector<Part>* parts,
                bool* corrupt) {
   std::ifstream in(path);
   if (!in) return false;
@@ -293,11 +363,12 @@ bool ReadCache(const std::string& path, const std::string& params, std::vector<P
   parts->clear();
   for (int p = 0; p < num_parts; ++p) {
     int n = 0;
-    if (!std::getline(in, line) || std::sscanf(line.c_str(), "part %d", &n) != 1 || n < 4 ||
-        n > 100000) {
+    Part part;
+    if (!std::getline(in, line) ||
+        std::sscanf(line.c_str(), "part %d %la", &n, &part.margin_m) != 2 || n < 4 || n > 100000 ||
+        !(part.margin_m >= 0.0 && part.margin_m < 1.0)) {
       return false;
     }
-    Points part;
     for (int i = 0; i < n; ++i) {
       if (!std::getline(in, line)) return false;
       char* end = nullptr;
@@ -308,7 +379,7 @@ bool ReadCache(const std::string& path, const std::string& params, std::vector<P
         if (end == s || !std::isfinite(v[a])) return false;
         s = end;
       }
-      part.push_back(v);
+      part.vertices.push_back(v);
     }
     parts->push_back(std::move(part));
   }
@@ -318,7 +389,7 @@ bool ReadCache(const std::string& path, const std::string& params, std::vector<P
 }
 
 bool WriteCache(const std::string& path, const std::string& params,
-                const std::vector<Points>& parts) {
+                const std::vector<Part>& parts) {
   std::error_code ec;
   fs::create_directories(fs::path(path).parent_path(), ec);
   static std::atomic<uint64_t> counter{0};
@@ -329,8 +400,9 @@ bool WriteCache(const std::string& path, const std::string& params,
     out << kCacheMagic << "\nparams " << params << "\nparts " << parts.size() << "\n";
     char buf[128];
     for (const auto& part : parts) {
-      out << "part " << part.size() << "\n";
-      for (const auto& v : part) {
+      std::snprintf(buf, sizeof(buf), "part %zu %a\n", part.vertices.size(), part.margin_m);
+      out << buf;
+      for (const auto& v : part.vertices) {
         std::snprintf(buf, sizeof(buf), "%a %a %a\n", v.x(), v.y(), v.z());  // exact
         out << buf;
       }
@@ -389,30 +461,8 @@ void SetExtents(const PhysicsOptions& options, CollisionModel* model) {
 
 }  // namespace
 
-// Exact: distance to each part's hull surface, inside test, minus the margin.
-double MeshOutsideProxyM(const CollisionModel& model, const TriangleMesh& mesh, double margin_m) {
-  std::vector<std::unique_ptr<SurfaceQuery>> hulls;
-  for (const Points& part : model.parts_in_object_m) {
-    btConvexHullComputer hull;
-    if (!ComputeHull(part, 0.0, &hull)) continue;
-    TriangleMesh hull_mesh;
-    hull_mesh.positions_m = HullVertices(hull);
-    hull_mesh.triangles = HullTriangles(hull);
-    hulls.push_back(std::make_unique<SurfaceQuery>(hull_mesh));
-  }
-  double worst = 0.0;
-  for (const auto& v : mesh.positions_m) {
-    double best = 1e30;
-    for (const auto& hull : hulls) {
-      if (hull->Inside(v)) {
-        best = 0;
-        break;
-      }
-      best = std::min<double>(best, hull->Distance(v, 1.0f) - margin_m);
-    }
-    worst = std::max(worst, best);
-  }
-  return worst;
+double MeshOutsideProxyM(const CollisionModel& model, const TriangleMesh& mesh) {
+  return OutsideHullsM(model.parts_in_object_m, model.part_margin_m, mesh.positions_m);
 }
 
 CollisionLibrary CollisionLibrary::Build(const AssetLibrary& assets, const PhysicsOptions& options,
@@ -450,32 +500,39 @@ CollisionLibrary CollisionLibrary::Build(const AssetLibrary& assets, const Physi
                    : CollisionShape::kHull;
       }
       model.kind = kind;
+      std::vector<Part> parts;
       if (kind == CollisionShape::kDecomposition) {
         std::string params = CacheParams(asset, options);
         std::string path = CachePath(library.cache_dir, asset, params);
         bool corrupt = false;
-        if (ReadCache(path, params, &model.parts_in_object_m, &corrupt)) {
+        if (ReadCache(path, params, &parts, &corrupt)) {
           model.from_cache = true;
         } else {
           if (corrupt) {
             warn("collision cache entry " + path + " of '" + asset.spec.name +
                  "' is corrupt; recomputing it");
           }
-          model.parts_in_object_m = Decompose(asset.mesh, *surface, options);
-          if (model.parts_in_object_m.empty()) {
+          parts = Decompose(asset.mesh, *surface, options);
+          if (parts.empty()) {
             warn("convex decomposition of '" + asset.spec.name + "' failed; using its convex hull");
             model.kind = CollisionShape::kHull;
-          } else if (!WriteCache(path, params, model.parts_in_object_m)) {
+          } else if (!WriteCache(path, params, parts)) {
             warn("cannot write the collision cache entry " + path);
           }
         }
       }
       if (model.kind == CollisionShape::kHull) {
-        model.parts_in_object_m = {MakePart(asset.mesh.positions_m, options)};
-        if (model.parts_in_object_m[0].size() < 4) {
+        parts = {MakePart(asset.mesh.positions_m, options)};
+        if (parts[0].vertices.size() < 4) {
           throw InputError("mesh " + asset.spec.mesh_abspath + " of '" + asset.spec.name +
                            "' is flat or degenerate: it has no convex hull with volume");
         }
+      }
+      model.parts_in_object_m.clear();
+      model.part_margin_m.clear();
+      for (Part& part : parts) {
+        model.parts_in_object_m.push_back(std::move(part.vertices));
+        model.part_margin_m.push_back(part.margin_m);
       }
       SetExtents(options, &model);
       library.surfaces[i] = surface;

@@ -126,7 +126,11 @@ void PhysicsOptions::Declare(OptionTable* t) {
       .Range(0.0, 1.0);
   t->Add("settle_angular_damping", &settle_angular_damping, "(1/s)").Range(0.0, 1.0);
   t->Add("gravity_m_s2", &gravity_m_s2, "gravity").Range(0.1, 100.0);
-  t->Add("hull_max_vertices", &hull_max_vertices, "vertices per convex hull").Range(8, 1024);
+  t->Add("hull_max_vertices", &hull_max_vertices, "at most this many vertices per convex hull ...")
+      .Range(8, 1024);
+  t->Add("hull_tolerance_m", &hull_tolerance_m,
+         "... and the fewest that leave the mesh at most this outside the simulated surface")
+      .Range(0.0, 0.1);
   t->Add("concave_volume_ratio", &concave_volume_ratio, "mesh volume / hull volume below this ...")
       .Range(0.0, 1.0);
   t->Add("concave_min_missing_volume_m3", &concave_min_missing_volume_m3,
@@ -273,33 +277,36 @@ class World {
   std::vector<std::unique_ptr<btRigidBody>> static_bodies_;
 };
 
-void MakeShape(const CollisionModel& model, double scale, double margin_m, Body* body) {
+// Bullet shapes of one body: each part's hull in the body frame with its margin, all scaled.
+void MakeShape(const CollisionModel& model, double scale, Body* body) {
   const Eigen::Matrix4d& object_from_body = model.object_from_body;
   Eigen::Matrix3d axes_t = object_from_body.topLeftCorner<3, 3>().transpose();
   Eigen::Vector3d com = object_from_body.topRightCorner<3, 1>();
-  auto hull_of = [&](const std::vector<Eigen::Vector3f>& part) {
+  auto hull_of = [&](size_t p) {
     auto hull = std::make_unique<btConvexHullShape>();
-    for (const auto& v : part) {
+    for (const auto& v : model.parts_in_object_m[p]) {
       Eigen::Vector3d p_in_body = axes_t * (v.cast<double>() - com) * scale;
       hull->addPoint(MetresToBt(p_in_body), false);
     }
     hull->recalcLocalAabb();
-    hull->setMargin(margin_m * kBtPerM);
+    hull->setMargin(model.part_margin_m[p] * scale * kBtPerM);
     return hull;
   };
   if (model.parts_in_object_m.size() == 1) {
-    body->shape = hull_of(model.parts_in_object_m[0]);
+    body->shape = hull_of(0);
     return;
   }
   auto compound =
       std::make_unique<btCompoundShape>(true, static_cast<int>(model.parts_in_object_m.size()));
   btTransform identity;
   identity.setIdentity();
-  for (const auto& part : model.parts_in_object_m) {
-    body->children.push_back(hull_of(part));
+  double margin_m = 0.0;
+  for (size_t p = 0; p < model.parts_in_object_m.size(); ++p) {
+    body->children.push_back(hull_of(p));
     compound->addChildShape(identity, body->children.back().get());
+    margin_m = std::max(margin_m, model.part_margin_m[p]);
   }
-  compound->setMargin(margin_m * kBtPerM);
+  compound->setMargin(margin_m * scale * kBtPerM);
   body->shape = std::move(compound);
 }
 
@@ -400,7 +407,7 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
     const CollisionModel& model = collision.models[pick];
     b.mass_kg = assets.assets[pick].mass_kg * b.scale * b.scale * b.scale;
     b.radius_m = model.bounding_radius_m * b.scale;
-    MakeShape(model, b.scale, po.collision_margin_m, &b);
+    MakeShape(model, b.scale, &b);
     // Inflated inertia steadies small, light objects (a 20 g bolt rocks for seconds at
     // 240 Hz); resting poses depend on mass and geometry only.
     const double sim_mass_kg = std::max(b.mass_kg, po.min_sim_mass_kg);
@@ -718,20 +725,26 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
     p.world_from_mesh.topLeftCorner<3, 3>() *= jitter;
     placed.push_back(p);
   }
-  if (po.mesh_separation_m > 0) {
+  out.contacts = MeasureMeshContacts(placed, bin);
+  auto deepest_m = [&]() {
+    return std::max(
+        {out.contacts.max_overlap_m, out.contacts.max_floor_m, out.contacts.max_wall_m});
+  };
+  // The render-mesh rest, where something is beyond its tolerance.
+  if (po.mesh_separation_m > 0 &&
+      std::max(deepest_m(), out.contacts.max_float_m) > po.mesh_separation_m) {
     out.separation = SeparateMeshes(&placed, bin, po.mesh_separation_m);
     for (size_t i = 0; i < out.objects.size(); ++i) {
       out.objects[i].world_from_object.topRightCorner<3, 1>() =
           placed[i].world_from_mesh.topRightCorner<3, 1>();
     }
+    out.contacts = MeasureMeshContacts(placed, bin);
   }
-  out.contacts = MeasureMeshContacts(placed, bin);
   for (size_t i = 0; i < out.objects.size(); ++i) {
     out.objects[i].penetration_m = out.contacts.depth_m[i];
     out.objects[i].float_m = out.contacts.float_m[i];
   }
-  const double penetration_m =
-      std::max({out.contacts.max_overlap_m, out.contacts.max_floor_m, out.contacts.max_wall_m});
+  const double penetration_m = deepest_m();
   out.static_rest = settled;
   out.physics.settled = settled && (po.settle_mesh_tolerance_m <= 0 ||
                                     (penetration_m <= po.settle_mesh_tolerance_m &&

@@ -12,6 +12,8 @@
 // convex decomposition (HACD, <= decomposition_max_parts hulls), each hull shrunk inwards by
 // the collision margin so that Bullet's margin-inflated surface matches the mesh. A scene's
 // shapes are built from the shared, immutable CollisionLibrary and freed with the scene.
+// Inside Bullet lengths are centimetres (its GJK is accurate at that scale, not in metres);
+// every option and result here is in metres.
 //
 // Determinism. One Bullet world per scene, single-threaded, with inputs drawn only from
 // RandomStream(seed, scene_index, ...): the same seed and index give bit-identical poses in
@@ -101,21 +103,23 @@ struct PhysicsOptions {
   double flat_rolling_friction = 0.0;
   // Render-mesh rest (gen/mesh_contact.h), off when 0: once Bullet's proxies rest, the
   // render meshes are moved apart / lowered (translations only) until none is deeper than
-  // this in anything nor floats more than this. Off by default: it moves objects of 20-object
-  // piles by up to 15-20 mm, costs 1-2 s per scene, and leaves 25 % of YCB scenes and 42 %
-  // of sample scenes beyond 1 mm (measured with 0.0005: YCB max overlap 4.5 mm, 75 % within
-  // 1 mm; without it 0 % within 1 mm, max 8 mm).
-  double mesh_separation_m = 0.0;
+  // this in anything nor floats more than this. The proxies keep the meshes within
+  // hull_tolerance_m of their surface, so what is left to do is mostly lowering objects that
+  // rest on a part bridging a cavity (theirs or a neighbour's): 30 20-object YCB piles,
+  // max float 2.1 -> 0.46 mm, objects lowered by up to 8.5 mm, +0.1-0.3 s per scene.
+  double mesh_separation_m = 0.0005;
   // Settled also means (when > 0): measured on the render meshes, no overlap (objects,
-  // floor, walls) and no float beyond this. Off by default with the render-mesh rest.
-  double settle_mesh_tolerance_m = 0.0;
+  // floor, walls) and no float beyond this.
+  double settle_mesh_tolerance_m = 0.001;
   double spawn_clearance_m = 0.02;  // gap between spawned objects and everything below
   int wave_size = 8;                // objects spawned together
   double wave_interval_s = 0.3;     // simulated time between waves
   int solver_iterations = 30;       // sequential impulse iterations per step
-  // Bullet contact margin; hulls are shrunk by it so surfaces stay where the mesh is. 1 mm
-  // leaves piles jittering for seconds, 2 mm settles them.
-  double collision_margin_m = 0.002;
+  // Bullet contact margin; hulls are shrunk by it so surfaces stay where the mesh is, and it
+  // rounds their edges (a right angle by 0.41x the margin: see hull_tolerance_m). 20-object
+  // YCB piles, 30 scenes, with the render-mesh rest: 2 mm leaves meshes up to 3.9 mm outside
+  // their proxies; 1 mm 100 % settled at 1.7 s per scene, 0.5 mm 93 % at 2.1 s.
+  double collision_margin_m = 0.001;
   double linear_damping = 0.05;  // 1/s, Bullet's velocity damping
   double angular_damping = 0.2;  // 1/s
   // Bullet rolling friction (m), stops endless rolling of round objects. Objects whose proxy
@@ -141,7 +145,10 @@ struct PhysicsOptions {
   double settle_angular_damping = 0.9;
   double gravity_m_s2 = 9.81;
   // Collision shapes.
-  int hull_max_vertices = 64;  // vertices per convex hull
+  // Vertices per convex hull: the fewest (32, 64, ... up to hull_max_vertices) that leave the
+  // mesh at most hull_tolerance_m outside the simulated surface.
+  int hull_max_vertices = 512;
+  double hull_tolerance_m = 0.0003;
   // auto: decompose when mesh volume / hull volume < concave_volume_ratio and the hull's
   // extra volume (the cavities) is at least concave_min_missing_volume_m3; else one hull.
   double concave_volume_ratio = 0.8;
@@ -161,8 +168,11 @@ struct PhysicsOptions {
 // Collision geometry of one asset, in the object (mesh) frame in metres, scale jitter 1.
 struct CollisionModel {
   CollisionShape kind = CollisionShape::kHull;  // kHull or kDecomposition, never kAuto
-  // Convex parts: vertices of each hull, already shrunk by the collision margin.
+  // Convex parts: vertices of each hull, already shrunk by its margin, and that margin (m):
+  // collision_margin_m, or a half or a quarter of it on parts whose sharp edges the margin
+  // would round off by more than hull_tolerance_m.
   std::vector<std::vector<Eigen::Vector3f>> parts_in_object_m;
+  std::vector<double> part_margin_m;
   Eigen::Matrix4d object_from_body = Eigen::Matrix4d::Identity();      // COM, principal axes
   Eigen::Vector3d principal_inertia_per_kg = Eigen::Vector3d::Zero();  // m^2 (I / mass)
   double bounding_radius_m = 0.0;  // largest distance of a part vertex from the COM
@@ -175,9 +185,9 @@ struct CollisionModel {
 };
 
 // How far the vertices of `mesh` (the asset's render mesh, object frame) lie outside the
-// proxy Bullet simulates (each part's hull grown by `margin_m`): what two resting proxies
+// proxy Bullet simulates (each part's hull grown by its margin): what two resting proxies
 // can hide of their meshes' overlap. Exact; about 0.1 s per 16k-triangle scan (benchmarks).
-double MeshOutsideProxyM(const CollisionModel& model, const TriangleMesh& mesh, double margin_m);
+double MeshOutsideProxyM(const CollisionModel& model, const TriangleMesh& mesh);
 
 // Collision models of every asset of a library (same order). Built once, then read-only and
 // shared by all workers.

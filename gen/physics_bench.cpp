@@ -201,12 +201,10 @@ int Main(int argc, char** argv) {
         const CollisionModel& m = lib.models[a];
         size_t vertices = 0;
         for (const auto& part : m.parts_in_object_m) vertices += part.size();
-        std::printf(
-            "  %-24s %-6s %2zu parts %5zu vertices, mesh %.2f mm outside\n",
-            set.assets.assets[a].spec.name.c_str(),
-            m.kind == CollisionShape::kHull ? "hull" : "decomp", m.parts_in_object_m.size(),
-            vertices,
-            1e3 * MeshOutsideProxyM(m, set.assets.assets[a].mesh, physics.collision_margin_m));
+        std::printf("  %-24s %-6s %2zu parts %5zu vertices, mesh %.2f mm outside\n",
+                    set.assets.assets[a].spec.name.c_str(),
+                    m.kind == CollisionShape::kHull ? "hull" : "decomp", m.parts_in_object_m.size(),
+                    vertices, 1e3 * MeshOutsideProxyM(m, set.assets.assets[a].mesh));
       }
     }
     if (set.name == "decomp") {

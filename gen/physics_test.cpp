@@ -130,7 +130,11 @@ TEST(PhysicsTest, TwentySampleObjectsRestInsideTheBinAndMeshContactsAreMeasured)
   CollisionLibrary lib = CollisionLibrary::Build(assets, physics, 0);
   ObjectSamplingOptions objects;
   objects.count_min = objects.count_max = 20;
-  SettledScene scene = SimulateScene(assets, lib, BinOptions(), objects, physics, 11, 0);
+  // First without the render-mesh rest: the meshes where Bullet's proxies left them.
+  PhysicsOptions no_rest = physics;
+  no_rest.mesh_separation_m = 0.0;
+  no_rest.settle_mesh_tolerance_m = 0.0;
+  SettledScene scene = SimulateScene(assets, lib, BinOptions(), objects, no_rest, 11, 0);
   EXPECT_EQ(scene.physics.spawned_objects, 20);
   EXPECT_EQ(static_cast<int>(scene.objects.size()) + scene.physics.removed_objects, 20);
   EXPECT_LE(scene.physics.removed_objects, 1);
@@ -151,30 +155,62 @@ TEST(PhysicsTest, TwentySampleObjectsRestInsideTheBinAndMeshContactsAreMeasured)
             std::min(check_penetration, 0.004))
       << "independent check: " << check.worst_overlap;
   EXPECT_LE(std::min(scene.physics.max_float_m, 0.004), check.gap_m + 1e-4) << check.worst_gap;
+  // The proxies alone (hulls within hull_tolerance_m of the meshes, Bullet in centimetres)
+  // keep the render meshes within 1 mm of each other, the floor and the walls.
+  EXPECT_LE(check_penetration, 0.001) << check.worst_overlap;
   double deepest = 0.0;
   for (const SceneObject& o : scene.objects) deepest = std::max(deepest, o.penetration_m);
   EXPECT_DOUBLE_EQ(deepest, scene.physics.max_penetration_m);
-  // By default settled is Bullet's rest; the render-mesh figures are reported.
+  // Without the tolerance as a criterion settled is Bullet's rest; the render-mesh figures are
+  // reported.
   EXPECT_EQ(scene.physics.settled, scene.static_rest);
   EXPECT_TRUE(scene.physics.settled);
   EXPECT_EQ(scene.separation.passes, 0);
 
-  // With the render-mesh rest on (and the tolerance a criterion), settled also means the
-  // render meshes are within it, and the independent check agrees with those figures.
-  physics.mesh_separation_m = 0.0005;
-  physics.settle_mesh_tolerance_m = 0.001;
+  // By default the render-mesh rest is on and the tolerance a criterion: settled also means
+  // the render meshes are within it, and the independent check agrees with those figures.
+  ASSERT_GT(physics.mesh_separation_m, 0.0);
+  ASSERT_GT(physics.settle_mesh_tolerance_m, 0.0);
   scene = SimulateScene(assets, lib, BinOptions(), objects, physics, 11, 0);
   EXPECT_TRUE(scene.static_rest);
   const double tol = physics.settle_mesh_tolerance_m;
   EXPECT_EQ(scene.physics.settled, scene.static_rest && scene.physics.max_penetration_m <= tol &&
                                        scene.physics.max_float_m <= tol);
+  EXPECT_TRUE(scene.physics.settled);
   const meshcheck::Result after = meshcheck::Check(scene.objects, scene.bin, assets);
-  if (scene.physics.settled) {
-    EXPECT_LE(std::max({after.overlap_m, after.floor_m, after.wall_m}), tol + 1e-4)
-        << after.worst_overlap;
-  }
+  EXPECT_LE(std::max({after.overlap_m, after.floor_m, after.wall_m}), tol + 1e-4)
+      << after.worst_overlap;
+  // (The independent check measures floats between vertices only: an upper bound.)
+  EXPECT_LE(scene.physics.max_float_m, after.gap_m + 1e-4) << after.worst_gap;
   EXPECT_GT(scene.separation.moved_objects, 0);
   EXPECT_LE(scene.separation.max_shift_m, 0.02 + 1e-6);
+}
+
+// Each hull keeps its mesh within hull_tolerance_m of the simulated surface (its shrunk hull
+// grown by its margin) with the fewest vertices that do: a sphere needs hundreds, a box 8.
+// Where the margin would round sharp edges off by more than the tolerance (a box's right
+// angles: 0.41x the margin) the part gets half of it or a quarter.
+TEST(PhysicsTest, HullsKeepTheMeshWithinTheToleranceOfTheSimulatedSurface) {
+  TempDir cache("hull-tolerance");
+  PhysicsOptions physics = TestPhysics(cache.str());
+  ASSERT_GT(0.41 * physics.collision_margin_m, physics.hull_tolerance_m);
+  AssetLibrary assets;
+  assets.assets.push_back(MakeProceduralAsset("sphere", MakeSphere(0.04, 48, 96), 0.2));
+  assets.assets.push_back(MakeProceduralAsset("box", MakeBox({0.1, 0.07, 0.05}), 0.3));
+  assets.assets.push_back(MakeProceduralAsset("cylinder", MakeCylinder(0.03, 0.1, 96), 0.3));
+  const CollisionLibrary lib = CollisionLibrary::Build(assets, physics, 1);
+  for (size_t a = 0; a < assets.assets.size(); ++a) {
+    const CollisionModel& m = lib.models[a];
+    ASSERT_EQ(m.parts_in_object_m.size(), 1u);
+    ASSERT_EQ(m.part_margin_m.size(), 1u);
+    EXPECT_LE(static_cast<int>(m.parts_in_object_m[0].size()), physics.hull_max_vertices);
+    EXPECT_LE(MeshOutsideProxyM(m, assets.assets[a].mesh), 1.25 * physics.hull_tolerance_m)
+        << assets.assets[a].spec.name;
+  }
+  EXPECT_GT(lib.models[0].parts_in_object_m[0].size(), 128u);  // sphere
+  EXPECT_EQ(lib.models[1].parts_in_object_m[0].size(), 8u);    // box
+  EXPECT_LT(lib.models[1].part_margin_m[0], physics.collision_margin_m);
+  EXPECT_GE(lib.models[1].part_margin_m[0], 0.25 * physics.collision_margin_m);
 }
 
 // Resting proxies do not pass into each other: smooth convex objects (spheres and cylinders,
@@ -193,8 +229,7 @@ TEST(PhysicsTest, RestingProxiesDoNotPassIntoEachOther) {
   double outside_m = 0.0;
   for (size_t a = 0; a < assets.assets.size(); ++a) {
     ASSERT_EQ(lib.models[a].kind, CollisionShape::kHull);
-    outside_m = std::max(outside_m, MeshOutsideProxyM(lib.models[a], assets.assets[a].mesh,
-                                                      physics.collision_margin_m));
+    outside_m = std::max(outside_m, MeshOutsideProxyM(lib.models[a], assets.assets[a].mesh));
   }
   ObjectSamplingOptions objects;
   objects.count_min = objects.count_max = 16;
@@ -429,9 +464,9 @@ TEST(PhysicsTest, DecomposedPartsFillTheObjectNotJustItsSurface) {
     }
   }
   ASSERT_GT(inside.positions_m.size(), 500u);
-  EXPECT_LE(MeshOutsideProxyM(lib.models[0], inside, physics.collision_margin_m), 0.0005);
+  EXPECT_LE(MeshOutsideProxyM(lib.models[0], inside), 0.0005);
   // And its surface: no vertex more than 1.5 mm outside (measured 1.09 mm).
-  EXPECT_LE(MeshOutsideProxyM(lib.models[0], mesh, physics.collision_margin_m), 0.0015);
+  EXPECT_LE(MeshOutsideProxyM(lib.models[0], mesh), 0.0015);
 }
 
 }  // namespace

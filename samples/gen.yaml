@@ -29,15 +29,14 @@ physics:
   settle_still_m: 0.001          # ... or nothing moved more than 1 mm in those 0.5 s (jitter in place)
   static_check_s: 0.3            # then still this long with extra damping off, nothing asleep (0 = no check):
   static_tolerance_m: 0.001      #   no point moving more than this
-  mesh_separation_m: 0           # > 0: then the render meshes are moved apart / lowered until
-                                 #   no overlap or float exceeds this (gen/mesh_contact.h; off:
-                                 #   moves piles 15-20 mm, +1-2 s per scene; see gen/physics.h)
-  settle_mesh_tolerance_m: 0     # > 0: settled also means render-mesh overlap and float <= this
+  mesh_separation_m: 0.0005      # > 0: then the render meshes are moved apart / lowered until
+                                 #   no overlap or float exceeds this (gen/mesh_contact.h)
+  settle_mesh_tolerance_m: 0.001 # > 0: settled also means render-mesh overlap and float <= this
   spawn_clearance_m: 0.02        # gap below each spawn wave
   wave_size: 8                   # objects dropped together
   wave_interval_s: 0.3           # simulated time between waves
   solver_iterations: 30
-  collision_margin_m: 0.002      # hulls are shrunk by it, so surfaces stay exact
+  collision_margin_m: 0.001      # hulls are shrunk by it (parts with sharp edges by 1/2 or 1/4 of it)
   linear_damping: 0.05
   angular_damping: 0.2
   rolling_friction: 0.01         # lever arm (m) of rolling resistance: cans stop rolling
@@ -51,7 +50,8 @@ physics:
   settle_linear_damping: 0.9     # ... damping (1/s) rises to these, draining a pile's creep
   settle_angular_damping: 0.9
   gravity_m_s2: 9.81             # m/s^2
-  hull_max_vertices: 64          # per convex hull
+  hull_max_vertices: 512         # per convex hull: the fewest (32, 64, ...) that leave the mesh
+  hull_tolerance_m: 0.0003       #   at most this outside the simulated surface
   concave_volume_ratio: 0.8      # volume / hull volume below this ...
   concave_min_missing_volume_m3: 5.0e-5  # ... and cavities of 50 ml or more -> decomposition
   decomposition_max_parts: 8     # convex parts per decomposed object
