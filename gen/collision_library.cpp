@@ -328,13 +328,22 @@ std::vector<Part> Decompose(const TriangleMesh& mesh, const SurfaceQuery& surfac
 
 // --- Disk cache ------------------------------------------------------------------------
 
-std::string CacheParams(const Asset& asset, const PhysicsOptions& o) {
+// What a cache entry depends on besides the mesh (its sha256 names the entry).
+std::string CacheParams(const Asset& asset, const PhysicsOptions& o, CollisionShape kind) {
   char text[256];
-  std::snprintf(text, sizeof(text),
-                "hacd3 metres_per_unit=%.17g max_parts=%d max_vertices=%d max_triangles=%d "
-                "margin_m=%.17g hull_tolerance_m=%.17g",
-                asset.spec.metres_per_unit, o.decomposition_max_parts, o.hull_max_vertices,
-                o.decomposition_max_triangles, o.collision_margin_m, o.hull_tolerance_m);
+  if (kind == CollisionShape::kHull) {
+    std::snprintf(text, sizeof(text),
+                  "hull1 metres_per_unit=%.17g max_vertices=%d margin_m=%.17g "
+                  "hull_tolerance_m=%.17g",
+                  asset.spec.metres_per_unit, o.hull_max_vertices, o.collision_margin_m,
+                  o.hull_tolerance_m);
+  } else {
+    std::snprintf(text, sizeof(text),
+                  "hacd3 metres_per_unit=%.17g max_parts=%d max_vertices=%d max_triangles=%d "
+                  "margin_m=%.17g hull_tolerance_m=%.17g",
+                  asset.spec.metres_per_unit, o.decomposition_max_parts, o.hull_max_vertices,
+                  o.decomposition_max_triangles, o.collision_margin_m, o.hull_tolerance_m);
+  }
   return text;
 }
 
@@ -500,33 +509,41 @@ CollisionLibrary CollisionLibrary::Build(const AssetLibrary& assets, const Physi
                    : CollisionShape::kHull;
       }
       model.kind = kind;
+      // Hulls and decompositions both come from the cache when it has them.
       std::vector<Part> parts;
-      if (kind == CollisionShape::kDecomposition) {
-        std::string params = CacheParams(asset, options);
-        std::string path = CachePath(library.cache_dir, asset, params);
+      auto cached = [&](CollisionShape shape, auto compute) {
+        const std::string params = CacheParams(asset, options, shape);
+        const std::string path = CachePath(library.cache_dir, asset, params);
         bool corrupt = false;
         if (ReadCache(path, params, &parts, &corrupt)) {
           model.from_cache = true;
-        } else {
-          if (corrupt) {
-            warn("collision cache entry " + path + " of '" + asset.spec.name +
-                 "' is corrupt; recomputing it");
-          }
-          parts = Decompose(asset.mesh, *surface, options);
-          if (parts.empty()) {
-            warn("convex decomposition of '" + asset.spec.name + "' failed; using its convex hull");
-            model.kind = CollisionShape::kHull;
-          } else if (!WriteCache(path, params, parts)) {
-            warn("cannot write the collision cache entry " + path);
-          }
+          return;
+        }
+        if (corrupt) {
+          warn("collision cache entry " + path + " of '" + asset.spec.name +
+               "' is corrupt; recomputing it");
+        }
+        parts = compute();
+        if (!parts.empty() && !WriteCache(path, params, parts)) {
+          warn("cannot write the collision cache entry " + path);
+        }
+      };
+      if (kind == CollisionShape::kDecomposition) {
+        cached(kind, [&]() { return Decompose(asset.mesh, *surface, options); });
+        if (parts.empty()) {
+          warn("convex decomposition of '" + asset.spec.name + "' failed; using its convex hull");
+          model.kind = CollisionShape::kHull;
         }
       }
       if (model.kind == CollisionShape::kHull) {
-        parts = {MakePart(asset.mesh.positions_m, options)};
-        if (parts[0].vertices.size() < 4) {
-          throw InputError("mesh " + asset.spec.mesh_abspath + " of '" + asset.spec.name +
-                           "' is flat or degenerate: it has no convex hull with volume");
-        }
+        cached(CollisionShape::kHull, [&]() {
+          Part hull = MakePart(asset.mesh.positions_m, options);
+          if (hull.vertices.size() < 4) {
+            throw InputError("mesh " + asset.spec.mesh_abspath + " of '" + asset.spec.name +
+                             "' is flat or degenerate: it has no convex hull with volume");
+          }
+          return std::vector<Part>{std::move(hull)};
+        });
       }
       model.parts_in_object_m.clear();
       model.part_margin_m.clear();

@@ -181,7 +181,7 @@ struct CollisionModel {
   // The proxy's hull fills at least flat_sided_box_fill of its box along the principal axes
   // (1 for a box, pi/4 for a cylinder) and its thinnest side is >= 0.1x its longest.
   bool flat_sided = false;
-  bool from_cache = false;  // decomposition read from the disk cache
+  bool from_cache = false;  // hull or decomposition read from the disk cache
 };
 
 // How far the vertices of `mesh` (the asset's render mesh, object frame) lie outside the

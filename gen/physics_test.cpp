@@ -213,6 +213,27 @@ TEST(PhysicsTest, HullsKeepTheMeshWithinTheToleranceOfTheSimulatedSurface) {
   EXPECT_GE(lib.models[1].part_margin_m[0], 0.25 * physics.collision_margin_m);
 }
 
+// Hulls are cached as decompositions are: a second build reads the same parts and margins,
+// and a changed tolerance is another entry.
+TEST(PhysicsTest, HullsComeFromTheCacheOnTheSecondBuild) {
+  TempDir cache("hull-cache");
+  PhysicsOptions physics = TestPhysics(cache.str());
+  AssetLibrary assets;
+  assets.assets.push_back(MakeProceduralAsset("sphere", MakeSphere(0.04, 48, 96), 0.2));
+  const CollisionLibrary first = CollisionLibrary::Build(assets, physics, 1);
+  ASSERT_EQ(first.models[0].kind, CollisionShape::kHull);
+  EXPECT_FALSE(first.models[0].from_cache);
+  const CollisionLibrary second = CollisionLibrary::Build(assets, physics, 1);
+  EXPECT_TRUE(second.models[0].from_cache);
+  EXPECT_EQ(second.models[0].parts_in_object_m, first.models[0].parts_in_object_m);
+  EXPECT_EQ(second.models[0].part_margin_m, first.models[0].part_margin_m);
+  physics.hull_tolerance_m *= 2;
+  const CollisionLibrary looser = CollisionLibrary::Build(assets, physics, 1);
+  EXPECT_FALSE(looser.models[0].from_cache);
+  EXPECT_LT(looser.models[0].parts_in_object_m[0].size(),
+            first.models[0].parts_in_object_m[0].size());
+}
+
 // Resting proxies do not pass into each other: smooth convex objects (spheres and cylinders,
 // hulls of at most hull_max_vertices) settled in a pile overlap on their render meshes by no
 // more than what the two meshes stick out of their proxies, and sink into the floor by no
