@@ -684,11 +684,10 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
     }
     removed += removed_now;
     if (removed_now == 0) break;
-    // What leaned on a removed object may move: settle again within a fresh budget of a
-    // third of the cap (2 s, as before the static check, left 3 of 60 YCB piles moving).
-    const int limit =
-        step + std::max(calm_needed * 2, static_cast<int>(std::ceil(max_steps / 3.0)));
-    settled = settle(std::min(limit, step + max_steps));
+    // What leaned on a removed object may move: settle again within a fresh cap. (A third
+    // of it left 3 of 20 piles of YCB scans at 0.5x and 1.7x their size moving, where 5 of
+    // 20 objects overflow the bin; the full cap, none, at +12 % time per scene.)
+    settled = settle(step + max_steps);
   }
 
   for (int i = 0; i < count; ++i) {

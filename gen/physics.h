@@ -221,7 +221,8 @@ struct SettledScene {
 
 // Samples a bin and objects for (seed, scene_index), drops the objects and simulates until
 // they settle or max_sim_time_s passes. Objects whose centre of mass ends outside the bin's
-// inner box (including on a wall top) are removed, counted, and the rest settled again.
+// inner box (including on a wall top) are removed, counted, and the rest settled again (a
+// fresh max_sim_time_s, up to 3 rounds).
 // Then the render meshes are separated (if mesh_separation_m > 0). `settled` in the result
 // means: calm (or still, settle_still_m) for settle_duration_s, then (if static_check_s > 0)
 // statically resting through the undamped check, and (if settle_mesh_tolerance_m > 0) the
