@@ -46,7 +46,20 @@ Placed Place(const PlacedSurface& object, float spacing_m) {
     p.box.extend(p.world.back());
   }
   // Every vertex once (on one of its triangles), then a barycentric grid on each triangle
-  // without its corners (a small triangle gets its centroid).
+  // without its corners (a small triangle gets its centroid): n + 1 points along each edge,
+  // n from the triangle's longest edge.
+  std::vector<int> cells(triangles.size());
+  size_t total = vertices.size();
+  for (size_t t = 0; t < triangles.size(); ++t) {
+    const Eigen::Vector3i& tri = triangles[t];
+    const float longest = std::max({(p.world[tri[1]] - p.world[tri[0]]).norm(),
+                                    (p.world[tri[2]] - p.world[tri[1]]).norm(),
+                                    (p.world[tri[0]] - p.world[tri[2]]).norm()});
+    const int n = std::clamp(static_cast<int>(std::ceil(longest / spacing_m)), 1, 64);
+    cells[t] = n;
+    total += n == 1 ? 1 : static_cast<size_t>((n + 1) * (n + 2) / 2 - 3);
+  }
+  p.samples.reserve(total);
   std::vector<int> vertex_seen(vertices.size(), 0);
   for (int t = 0; t < static_cast<int>(triangles.size()); ++t) {
     const Eigen::Vector3i& tri = triangles[t];
@@ -55,10 +68,7 @@ Placed Place(const PlacedSurface& object, float spacing_m) {
       vertex_seen[tri[c]] = 1;
       p.samples.push_back({p.world[tri[c]], t, c == 1 ? 1.0f : 0.0f, c == 2 ? 1.0f : 0.0f});
     }
-    const float longest = std::max({(p.world[tri[1]] - p.world[tri[0]]).norm(),
-                                    (p.world[tri[2]] - p.world[tri[1]]).norm(),
-                                    (p.world[tri[0]] - p.world[tri[2]]).norm()});
-    const int n = std::clamp(static_cast<int>(std::ceil(longest / spacing_m)), 1, 64);
+    const int n = cells[t];
     if (n == 1) {
       const float third = 1.0f / 3.0f;
       p.samples.push_back({OnTriangle(p, s, t, third, third), t, third, third});
