@@ -163,6 +163,7 @@ bool SurfaceQuery::Inside(const Eigen::Vector3f& p) const {
       tnear = std::nextafter(t, std::numeric_limits<float>::infinity()) + 1e-7f * (1.0f + t);
     }
     votes += crossings & 1;
+    if (d == 1 && votes != 1) break;  // two agree: the third cannot change the majority
   }
   return votes >= 2;
 }
