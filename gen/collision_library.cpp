@@ -61,6 +61,28 @@ std::vector<Eigen::Vector3i> HullTriangles(const btConvexHullComputer& hull) {
   return triangles;
 }
 
+// How far the hull's surface stands off the mesh: the largest distance from points on the
+// hull's faces (a barycentric grid on each triangle) to the mesh surface. About 0 for a
+// convex object; the depth of the largest cavity the hull bridges otherwise.
+double HullGapM(const btConvexHullComputer& hull, const SurfaceQuery& surface) {
+  double gap = 0.0;
+  for (const Eigen::Vector3i& t : HullTriangles(hull)) {
+    const btVector3& a = hull.vertices[t[0]];
+    const btVector3& b = hull.vertices[t[1]];
+    const btVector3& c = hull.vertices[t[2]];
+    constexpr int kSteps = 4;
+    for (int i = 1; i < kSteps; ++i) {
+      for (int j = 1; i + j < kSteps; ++j) {
+        const btVector3 p = a + (b - a) * (static_cast<float>(i) / kSteps) +
+                            (c - a) * (static_cast<float>(j) / kSteps);
+        const float d = surface.Distance(Eigen::Vector3f(p.x(), p.y(), p.z()), 1.0f);
+        if (std::isfinite(d)) gap = std::max<double>(gap, d);
+      }
+    }
+  }
+  return gap;
+}
+
 double HullVolume(const btConvexHullComputer& hull) {
   double volume = 0.0;
   for (const Eigen::Vector3i& t : HullTriangles(hull)) {
@@ -500,11 +522,13 @@ CollisionLibrary CollisionLibrary::Build(const AssetLibrary& assets, const Physi
                                : std::min(1.0, asset.mass_properties.volume_m3 / hull_volume);
       CollisionShape kind = asset.spec.collision;
       if (kind == CollisionShape::kAuto) {
-        // Concave, and with a cavity that can hold or hook something: a bolt or a ring is
-        // concave too, but as a hull it rests just as it would and settles far faster.
+        // Concave, and with a cavity that can hold or hook something (large, or deep: a
+        // hull over it would leave what rests in it floating): a bolt or a ring is concave
+        // too, but as a hull it rests just as it would and settles far faster.
         const double missing_m3 = hull_volume - asset.mass_properties.volume_m3;
         kind = (model.volume_ratio < options.concave_volume_ratio &&
-                missing_m3 >= options.concave_min_missing_volume_m3)
+                (missing_m3 >= options.concave_min_missing_volume_m3 ||
+                 HullGapM(full, *surface) >= options.concave_min_gap_m))
                    ? CollisionShape::kDecomposition
                    : CollisionShape::kHull;
       }

@@ -134,8 +134,11 @@ void PhysicsOptions::Declare(OptionTable* t) {
   t->Add("concave_volume_ratio", &concave_volume_ratio, "mesh volume / hull volume below this ...")
       .Range(0.0, 1.0);
   t->Add("concave_min_missing_volume_m3", &concave_min_missing_volume_m3,
-         "... and cavities at least this large: convex decomposition")
+         "... and cavities at least this large ...")
       .Range(0.0, 1.0);
+  t->Add("concave_min_gap_m", &concave_min_gap_m,
+         "... or the hull this far off the mesh somewhere: convex decomposition")
+      .Range(0.0, 10.0);
   t->Add("decomposition_max_parts", &decomposition_max_parts, "convex parts per decomposed object")
       .Range(1, 64);
   t->Add("decomposition_max_triangles", &decomposition_max_triangles,

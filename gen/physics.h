@@ -150,11 +150,14 @@ struct PhysicsOptions {
   int hull_max_vertices = 512;
   double hull_tolerance_m = 0.0003;
   // auto: decompose when mesh volume / hull volume < concave_volume_ratio and the hull's
-  // extra volume (the cavities) is at least concave_min_missing_volume_m3; else one hull.
+  // extra volume (the cavities) is at least concave_min_missing_volume_m3 or the hull stands
+  // concave_min_gap_m or more off the mesh somewhere; else one hull. (A half-size mug, 30 ml
+  // of cavity, simulated as a hull floated 20 mm on what lay in its mouth.)
   double concave_volume_ratio = 0.8;
   double concave_min_missing_volume_m3 = 5e-5;  // m^3 (50 ml)
-  int decomposition_max_parts = 8;              // convex parts per decomposed object
-  int decomposition_max_triangles = 3000;       // mesh simplified to about this before HACD
+  double concave_min_gap_m = 0.01;
+  int decomposition_max_parts = 8;         // convex parts per decomposed object
+  int decomposition_max_triangles = 3000;  // mesh simplified to about this before HACD
   std::string cache_dir;  // "" = $BINGRASP_CACHE_DIR, $XDG_CACHE_HOME/bingrasp, ~/.cache/...
 
   void Declare(OptionTable* table);

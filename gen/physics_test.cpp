@@ -234,6 +234,31 @@ TEST(PhysicsTest, HullsComeFromTheCacheOnTheSecondBuild) {
             first.models[0].parts_in_object_m[0].size());
 }
 
+// A small cup (34 ml cavity, under concave_min_missing_volume_m3) is still decomposed: a hull
+// over its 37 mm deep cavity would leave whatever rests in its mouth floating that far above
+// the mesh. A box stays one hull.
+TEST(PhysicsTest, SmallCupWithADeepCavityIsDecomposed) {
+  TempDir cache("small-cup");
+  PhysicsOptions physics = TestPhysics(cache.str());
+  AssetLibrary assets;
+  assets.assets.push_back(MakeProceduralAsset(
+      "cup",
+      MakeLathe(
+          {{0.0, 0.0}, {0.02, 0.0}, {0.02, 0.04}, {0.017, 0.04}, {0.017, 0.003}, {0.0, 0.003}}, 64),
+      0.03));
+  assets.assets.push_back(MakeProceduralAsset("box", MakeBox({0.05, 0.04, 0.03}), 0.1));
+  const double cavity_m3 = 3.14159265 * 0.017 * 0.017 * 0.037;
+  ASSERT_LT(cavity_m3, physics.concave_min_missing_volume_m3);
+  const CollisionLibrary lib = CollisionLibrary::Build(assets, physics, 1);
+  EXPECT_LT(lib.models[0].volume_ratio, physics.concave_volume_ratio);
+  EXPECT_EQ(lib.models[0].kind, CollisionShape::kDecomposition);
+  EXPECT_EQ(lib.models[1].kind, CollisionShape::kHull);
+  // With the gap rule off the cup is one hull, as before it.
+  physics.concave_min_gap_m = 1.0;
+  const CollisionLibrary no_gap_rule = CollisionLibrary::Build(assets, physics, 1);
+  EXPECT_EQ(no_gap_rule.models[0].kind, CollisionShape::kHull);
+}
+
 // Resting proxies do not pass into each other: smooth convex objects (spheres and cylinders,
 // hulls of at most hull_max_vertices) settled in a pile overlap on their render meshes by no
 // more than what the two meshes stick out of their proxies, and sink into the floor by no

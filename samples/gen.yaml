@@ -53,7 +53,8 @@ physics:
   hull_max_vertices: 512         # per convex hull: the fewest (32, 64, ...) that leave the mesh
   hull_tolerance_m: 0.0003       #   at most this outside the simulated surface
   concave_volume_ratio: 0.8      # volume / hull volume below this ...
-  concave_min_missing_volume_m3: 5.0e-5  # ... and cavities of 50 ml or more -> decomposition
+  concave_min_missing_volume_m3: 5.0e-5  # ... and cavities of 50 ml or more ...
+  concave_min_gap_m: 0.01        # ... or the hull 10 mm or more off the mesh -> decomposition
   decomposition_max_parts: 8     # convex parts per decomposed object
   decomposition_max_triangles: 3000  # mesh simplified to about this before HACD
   cache_dir: ""                  # "" = $BINGRASP_CACHE_DIR, $XDG_CACHE_HOME/bingrasp or ~/.cache/bingrasp
