@@ -31,6 +31,16 @@ Eigen::Vector3f OnTriangle(const Placed& p, const SurfaceQuery& s, int t, float 
   return (1 - b1 - b2) * p.world[tri[0]] + b1 * p.world[tri[1]] + b2 * p.world[tri[2]];
 }
 
+// Grid cells along the longest edge of triangle `tri` (world vertices `world`): its samples
+// are no farther than `spacing_m` apart (at most 64 per edge).
+int CellsOf(const std::vector<Eigen::Vector3f>& world, const Eigen::Vector3i& tri,
+            float spacing_m) {
+  const float longest =
+      std::max({(world[tri[1]] - world[tri[0]]).norm(), (world[tri[2]] - world[tri[1]]).norm(),
+                (world[tri[0]] - world[tri[2]]).norm()});
+  return std::clamp(static_cast<int>(std::ceil(longest / spacing_m)), 1, 64);
+}
+
 Placed Place(const PlacedSurface& object, float spacing_m) {
   Placed p;
   p.world_from_mesh = object.world_from_mesh.cast<float>();
@@ -46,16 +56,11 @@ Placed Place(const PlacedSurface& object, float spacing_m) {
     p.box.extend(p.world.back());
   }
   // Every vertex once (on one of its triangles), then a barycentric grid on each triangle
-  // without its corners (a small triangle gets its centroid): n + 1 points along each edge,
-  // n from the triangle's longest edge.
+  // without its corners (a small triangle gets its centroid): n + 1 points along each edge.
   std::vector<int> cells(triangles.size());
   size_t total = vertices.size();
   for (size_t t = 0; t < triangles.size(); ++t) {
-    const Eigen::Vector3i& tri = triangles[t];
-    const float longest = std::max({(p.world[tri[1]] - p.world[tri[0]]).norm(),
-                                    (p.world[tri[2]] - p.world[tri[1]]).norm(),
-                                    (p.world[tri[0]] - p.world[tri[2]]).norm()});
-    const int n = std::clamp(static_cast<int>(std::ceil(longest / spacing_m)), 1, 64);
+    const int n = CellsOf(p.world, triangles[t], spacing_m);
     cells[t] = n;
     total += n == 1 ? 1 : static_cast<size_t>((n + 1) * (n + 2) / 2 - 3);
   }
@@ -165,11 +170,7 @@ PairContact MeasurePair(const Placed& pi, const SurfaceQuery& surface_i, const P
   }
   if (deepest < 0) return out;
   const Sample& start = pi.samples[deepest];
-  const Eigen::Vector3i& tri = surface_i.triangles()[start.triangle];
-  const float longest = std::max({(pi.world[tri[1]] - pi.world[tri[0]]).norm(),
-                                  (pi.world[tri[2]] - pi.world[tri[1]]).norm(),
-                                  (pi.world[tri[0]] - pi.world[tri[2]]).norm()});
-  const int cells = std::clamp(static_cast<int>(std::ceil(longest / spacing)), 1, 64);
+  const int cells = CellsOf(pi.world, surface_i.triangles()[start.triangle], spacing);
   out.overlap = Refine(pi, surface_i, pj, surface, start, out.overlap,
                        0.5f / static_cast<float>(cells), &out.deepest);
   Eigen::Vector3f closest;

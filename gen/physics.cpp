@@ -3,6 +3,7 @@
 
 #include <btBulletDynamicsCommon.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -187,6 +188,9 @@ btVector3 ToBt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z())
 btVector3 MetresToBt(const Eigen::Vector3d& v_m) { return ToBt(v_m * kBtPerM); }
 // Bullet units (lengths, speeds) back to metres.
 double BtToMetres(btScalar x) { return static_cast<double>(x) / kBtPerM; }
+Eigen::Vector3d BtToMetres(const btVector3& v) {
+  return Eigen::Vector3d(v.x(), v.y(), v.z()) / kBtPerM;
+}
 
 // A Bullet pose with its translation in metres.
 Eigen::Matrix4d FromBt(const btTransform& t) {
@@ -194,8 +198,8 @@ Eigen::Matrix4d FromBt(const btTransform& t) {
   const btMatrix3x3& b = t.getBasis();
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) m(r, c) = b[r][c];
-    m(r, 3) = BtToMetres(t.getOrigin()[r]);
   }
+  m.topRightCorner<3, 1>() = BtToMetres(t.getOrigin());
   return m;
 }
 
@@ -671,9 +675,7 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
         const btManifoldPoint& point = manifold->getContactPoint(p);
         if (BtToMetres(point.getDistance()) > 2 * po.collision_margin_m) continue;
         const btVector3& q = is_wall(a) ? point.getPositionWorldOnA() : point.getPositionWorldOnB();
-        Eigen::Vector4d q_in_bin =
-            bin_from_world *
-            Eigen::Vector4d(BtToMetres(q.x()), BtToMetres(q.y()), BtToMetres(q.z()), 1);
+        const Eigen::Vector4d q_in_bin = bin_from_world * BtToMetres(q).homogeneous();
         if (q_in_bin.z() > wall_h - 0.5 * t) remove[i] = true;
       }
     }
