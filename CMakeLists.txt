@@ -64,6 +64,13 @@ find_package(HDF5 QUIET COMPONENTS C)
 bingrasp_require(HDF5_FOUND libhdf5-dev)
 find_package(ZLIB QUIET)
 bingrasp_require(ZLIB_FOUND zlib1g-dev)
+# libdeflate writes the scene files' deflate streams (zlib format, ~2x faster than zlib).
+find_path(LIBDEFLATE_INCLUDE_DIR libdeflate.h)
+find_library(LIBDEFLATE_LIBRARY deflate)
+bingrasp_require(LIBDEFLATE_LIBRARY libdeflate-dev)
+add_library(libdeflate SHARED IMPORTED)
+set_target_properties(libdeflate PROPERTIES IMPORTED_LOCATION ${LIBDEFLATE_LIBRARY}
+                      INTERFACE_INCLUDE_DIRECTORIES ${LIBDEFLATE_INCLUDE_DIR})
 # qhull (reentrant) computes convex hulls in formats/, so the fuzz build needs it too.
 find_library(QHULL_R_LIBRARY qhull_r)
 bingrasp_require(QHULL_R_LIBRARY libqhull-dev)

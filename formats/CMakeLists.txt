@@ -1,7 +1,7 @@
 bingrasp_module(formats
   PUBLIC_LIBS Eigen3::Eigen Threads::Threads
   PRIVATE_LIBS yaml-cpp assimp::assimp opencv_core opencv_imgproc opencv_imgcodecs CLI11::CLI11
-               ${HDF5_C_LIBRARIES} ZLIB::ZLIB nlohmann_json::nlohmann_json
+               ${HDF5_C_LIBRARIES} ZLIB::ZLIB libdeflate nlohmann_json::nlohmann_json
                ${QHULL_R_LIBRARY})
 target_include_directories(bingrasp_formats PRIVATE ${HDF5_C_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(bingrasp_formats PRIVATE BINGRASP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -2,8 +2,8 @@
 
 #include <fcntl.h>
 #include <hdf5.h>
+#include <libdeflate.h>
 #include <unistd.h>
-#include <zlib.h>
 
 #include <atomic>
 #include <cerrno>
@@ -182,49 +182,111 @@ hid_t FileType(Elem e) {
   return -1;
 }
 
-// One image dataset: its bytes (little-endian element layout) and, after Compress, the
-// chunk exactly as HDF5's shuffle + deflate filters would have stored it.
+// One image dataset: where its values are (the scene's raster, alive while the file is
+// written) and, after Compress, its chunk exactly as HDF5's shuffle + deflate filters would
+// have stored it (or the raw little-endian bytes at level 0).
 struct ImageJob {
   std::string group;  // e.g. "/views/000/labels"
   std::string name;
   Elem elem;
   int height = 0, width = 0, channels = 1;
-  std::vector<uint8_t> raw;
+  const void* values = nullptr;  // the raster's data: uint8_t, uint16_t or float
+  size_t count = 0;              // elements
+  bool values_float = false;
   std::vector<uint8_t> chunk;
 };
 
-void Compress(ImageJob* job, int level) {
-  if (level <= 0) {
-    job->chunk = job->raw;
+constexpr bool kLittleEndianHost = __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
+
+// The job's values as the file's little-endian elements, into out (count * ElemSize bytes).
+void FillElements(const ImageJob& job, uint8_t* out) {
+  const size_t es = ElemSize(job.elem);
+  if (job.values_float && job.elem == Elem::kF16) {
+    const float* v = static_cast<const float*>(job.values);
+    for (size_t i = 0; i < job.count; ++i) {
+      const uint32_t bits = FloatToHalf(v[i]);
+      out[2 * i] = static_cast<uint8_t>(bits);
+      out[2 * i + 1] = static_cast<uint8_t>(bits >> 8);
+    }
     return;
   }
+  // The raster's own layout is the file's (u8, u16, f32) on a little-endian host.
+  if (kLittleEndianHost || es == 1) {
+    std::memcpy(out, job.values, job.count * es);
+    return;
+  }
+  for (size_t i = 0; i < job.count; ++i) {
+    uint32_t bits = 0;
+    if (es == 2) {
+      bits = static_cast<const uint16_t*>(job.values)[i];
+    } else {
+      std::memcpy(&bits, static_cast<const float*>(job.values) + i, 4);
+    }
+    for (size_t b = 0; b < es; ++b) out[i * es + b] = static_cast<uint8_t>(bits >> (8 * b));
+  }
+}
+
+void Compress(ImageJob* job, int level) {
   const size_t es = ElemSize(job->elem);
-  const size_t n = job->raw.size() / es;
-  std::vector<uint8_t> shuffled(job->raw.size());
-  if (es == 1) {
-    shuffled = job->raw;
-  } else {
+  const size_t n = job->count, size = n * es;
+  // Scratch kept by each thread from scene to scene: fresh pages for every image cost more
+  // than the copying itself (page faults).
+  thread_local std::vector<uint8_t> raw, shuffled, out;
+  raw.resize(size);
+  FillElements(*job, raw.data());
+  if (level <= 0) {
+    job->chunk.assign(raw.begin(), raw.end());
+    return;
+  }
+  const uint8_t* input = raw.data();
+  if (es > 1) {
+    shuffled.resize(size);
     for (size_t i = 0; i < n; ++i) {
-      for (size_t b = 0; b < es; ++b) shuffled[b * n + i] = job->raw[i * es + b];
+      for (size_t b = 0; b < es; ++b) shuffled[b * n + i] = raw[i * es + b];
+    }
+    input = shuffled.data();
+  }
+  // libdeflate's zlib streams are what HDF5's deflate filter stores and reads back (the
+  // same format as zlib's compress2, at about half its time on these rasters, and a few
+  // per mille smaller).
+  struct Compressor {
+    int level = -1;
+    libdeflate_compressor* c = nullptr;
+    ~Compressor() { libdeflate_free_compressor(c); }
+  };
+  thread_local Compressor compressor;
+  if (compressor.level != level) {
+    libdeflate_free_compressor(compressor.c);
+    compressor.c = libdeflate_alloc_compressor(level);
+    compressor.level = level;
+    if (compressor.c == nullptr) {
+      compressor.level = -1;
+      throw WorkError("deflate level " + std::to_string(level) + ": cannot make a compressor");
     }
   }
-  uLongf out_len = compressBound(static_cast<uLong>(shuffled.size()));
-  job->chunk.resize(out_len);
-  const int rc = compress2(job->chunk.data(), &out_len, shuffled.data(),
-                           static_cast<uLong>(shuffled.size()), level);
-  if (rc != Z_OK) throw WorkError("zlib compression failed (code " + std::to_string(rc) + ")");
-  job->chunk.resize(out_len);
+  out.resize(libdeflate_zlib_compress_bound(compressor.c, size));
+  const size_t out_len =
+      libdeflate_zlib_compress(compressor.c, input, size, out.data(), out.size());
+  if (out_len == 0) throw WorkError("deflate compression failed");
+  job->chunk.assign(out.data(), out.data() + out_len);
 }
 
 template <typename T>
 void AddImage(std::vector<ImageJob>* jobs, const std::string& group, const std::string& name,
               const Raster<T>& r, Elem elem) {
+  static_assert(std::is_same_v<T, uint8_t> || std::is_same_v<T, uint16_t> ||
+                std::is_same_v<T, float>);
   if (r.empty()) return;  // empty rasters are simply not written
   if (r.width <= 0 || r.height <= 0 || r.channels <= 0 ||
       r.data.size() != static_cast<size_t>(r.width) * r.height * r.channels) {
     throw WorkError(group + "/" + name + ": raster size " + std::to_string(r.data.size()) +
                     " does not match " + std::to_string(r.width) + "x" + std::to_string(r.height) +
                     "x" + std::to_string(r.channels));
+  }
+  const bool is_float = std::is_same_v<T, float>;
+  if ((is_float && elem != Elem::kF32 && elem != Elem::kF16) ||
+      (!is_float && ElemSize(elem) != sizeof(T))) {
+    throw WorkError(group + "/" + name + ": raster element type does not match the file's");
   }
   ImageJob job;
   job.group = group;
@@ -233,21 +295,9 @@ void AddImage(std::vector<ImageJob>* jobs, const std::string& group, const std::
   job.height = r.height;
   job.width = r.width;
   job.channels = r.channels;
-  const size_t es = ElemSize(elem);
-  job.raw.resize(r.data.size() * es);
-  for (size_t i = 0; i < r.data.size(); ++i) {
-    uint32_t bits = 0;
-    if constexpr (std::is_same_v<T, float>) {
-      if (elem == Elem::kF16) {
-        bits = FloatToHalf(r.data[i]);
-      } else {
-        std::memcpy(&bits, &r.data[i], 4);
-      }
-    } else {
-      bits = static_cast<uint32_t>(r.data[i]);
-    }
-    for (size_t b = 0; b < es; ++b) job.raw[i * es + b] = static_cast<uint8_t>(bits >> (8 * b));
-  }
+  job.values = r.data.data();
+  job.count = r.data.size();
+  job.values_float = is_float;
   jobs->push_back(std::move(job));
 }
 
@@ -501,8 +551,8 @@ void WriteContents(hid_t file, const SceneRecord& scene, const std::vector<Image
 // The whole file is built in memory (HDF5's core driver, no backing store) and then written
 // with plain calls: HDF5 itself never meets a full disk, so no half-closed HDF5 file is left
 // for the library's exit handler to trip over, and a failed write leaves no temporary file.
-std::vector<uint8_t> BuildFileImage(const SceneRecord& scene, const std::vector<ImageJob>& jobs,
-                                    int level, const std::string& path, FileKind kind) {
+void BuildFileImage(const SceneRecord& scene, const std::vector<ImageJob>& jobs, int level,
+                    const std::string& path, FileKind kind, std::vector<uint8_t>* bytes) {
   size_t estimate = 1 << 20;
   for (const ImageJob& job : jobs) estimate += job.chunk.size() + 4096;
   Hid fapl(H5Pcreate(H5P_FILE_ACCESS));
@@ -515,11 +565,10 @@ std::vector<uint8_t> BuildFileImage(const SceneRecord& scene, const std::vector<
   if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) throw WorkError(path + ": HDF5 flush failed");
   const ssize_t size = H5Fget_file_image(file.get(), nullptr, 0);
   if (size <= 0) throw WorkError(path + ": cannot take the HDF5 file image");
-  std::vector<uint8_t> bytes(static_cast<size_t>(size));
-  if (H5Fget_file_image(file.get(), bytes.data(), bytes.size()) != size) {
+  bytes->resize(static_cast<size_t>(size));
+  if (H5Fget_file_image(file.get(), bytes->data(), bytes->size()) != size) {
     throw WorkError(path + ": cannot take the HDF5 file image");
   }
-  return bytes;
 }
 
 void WriteSceneImpl(const std::string& path, const SceneRecord& scene,
@@ -528,12 +577,13 @@ void WriteSceneImpl(const std::string& path, const SceneRecord& scene,
   std::vector<ImageJob> jobs = CollectImages(scene, kind);
   CompressAll(&jobs, options);  // outside the HDF5 lock: this is the slow part
 
-  std::vector<uint8_t> bytes;
+  // The file image, kept by each thread for the next scene (as Compress's scratch).
+  thread_local std::vector<uint8_t> bytes;
   {
     std::lock_guard<std::mutex> lock(HdfMutex());
     SilenceHdf5();
     try {
-      bytes = BuildFileImage(scene, jobs, options.deflate_level, path, kind);
+      BuildFileImage(scene, jobs, options.deflate_level, path, kind, &bytes);
     } catch (const std::exception& e) {
       const std::string what = e.what();
       if (what.rfind(path, 0) == 0) throw;
@@ -542,6 +592,8 @@ void WriteSceneImpl(const std::string& path, const SceneRecord& scene,
   }
   jobs.clear();
   WriteFileAtomic(path, bytes.data(), bytes.size());
+  constexpr size_t kKeepBytes = size_t{256} << 20;  // an uncompressed scene of 20 views
+  if (bytes.capacity() > kKeepBytes) std::vector<uint8_t>().swap(bytes);
 }
 
 // ---------------------------------- reading ----------------------------------------------
