@@ -327,7 +327,6 @@ class FingerLabeler {
   template <typename Keep>
   RayHit IntersectKeeping(Ray ray, int attempts, float step, Keep keep) const;
   RayHit IntersectSkippingWalls(const Ray& ray) const;
-  RayHit IntersectOnlyTarget(const Ray& ray, uint16_t target) const;
 
   const SceneGeometry& geometry_;
   std::unique_ptr<SweepIndex> owned_index_;
@@ -677,11 +676,6 @@ RayHit FingerLabeler::IntersectKeeping(Ray ray, int attempts, float step, Keep k
   return RayHit();
 }
 
-RayHit FingerLabeler::IntersectOnlyTarget(const Ray& ray, uint16_t target) const {
-  return IntersectKeeping(
-      ray, 8, 1e-5f, [&](const RayHit& hit, const Eigen::Vector3d&) { return hit.id == target; });
-}
-
 RayHit FingerLabeler::IntersectSkippingWalls(const Ray& ray) const {
   return IntersectKeeping(ray, 6, 1e-4f, [&](const RayHit& hit, const Eigen::Vector3d& p) {
     return OwnerOf(hit, p) != kOwnerWall;
@@ -726,7 +720,12 @@ ExactResult FingerLabeler::ExactCheck(const RotatedMaps& r, double Y, int xl, in
         rays->push_back(ray);
       }
     }
-    geometry_.raycast.IntersectMany(*rays, hits, CoherentPackets(geometry_.objects[target - 1]));
+    const bool coherent = CoherentPackets(geometry_.objects[target - 1]);
+    if (target_hits_only) {
+      geometry_.raycast.IntersectManyOnly(target, *rays, hits, coherent);
+    } else {
+      geometry_.raycast.IntersectMany(*rays, hits, coherent);
+    }
     if (push) {  // rays that start in or meet a wall go on through it
       for (size_t i = 0; i < rays->size(); ++i) {
         const RayHit& hit = (*hits)[i];
@@ -739,11 +738,7 @@ ExactResult FingerLabeler::ExactCheck(const RotatedMaps& r, double Y, int xl, in
     }
     if (stats != nullptr) stats->exact_rays += static_cast<int64_t>(rays->size());
     const RayHit* best = nullptr;
-    for (size_t i = 0; i < hits->size(); ++i) {
-      RayHit& hit = (*hits)[i];
-      if (target_hits_only && hit.hit() && hit.id != target) {
-        hit = IntersectOnlyTarget((*rays)[i], target);
-      }
+    for (const RayHit& hit : *hits) {
       if (hit.hit() && (best == nullptr || hit.t < best->t)) best = &hit;
     }
     if (best == nullptr || best->id != target) return result;

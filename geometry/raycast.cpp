@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <map>
 #include <string>
 
 #include "formats/error.h"
@@ -182,19 +183,28 @@ RaycastMesh::~RaycastMesh() {
 }
 
 // ---------------------------------------------------------------------------------------
-struct RaycastScene::Impl {
-  RTCDevice device = nullptr;
+// A top-level Embree scene and who its geometries are.
+struct TopScene {
   RTCScene scene = nullptr;
   std::vector<GeomInfo> geoms;  // indexed by top-level geometry id
+};
+
+struct RaycastScene::Impl {
+  RTCDevice device = nullptr;
+  TopScene all;
+  // Per instance id, a scene of that id's instances alone (IntersectManyOnly): the same
+  // instance transforms, so a hit on them is the same hit as in `all`.
+  std::map<uint32_t, TopScene> only;
   bool committed = false;
   ~Impl() {
-    if (scene) rtcReleaseScene(scene);
+    if (all.scene) rtcReleaseScene(all.scene);
+    for (auto& [id, top] : only) rtcReleaseScene(top.scene);
   }
 };
 
 RaycastScene::RaycastScene(const RaycastDevice& device) : impl_(new Impl) {
   impl_->device = device.impl()->device;
-  impl_->scene = rtcNewScene(impl_->device);
+  impl_->all.scene = rtcNewScene(impl_->device);
   Check(impl_->device, "rtcNewScene");
 }
 
@@ -210,39 +220,54 @@ void RaycastScene::AddInstance(const RaycastMesh& mesh, const Eigen::Matrix4d& w
   if (std::abs(linear.determinant()) < 1e-18) {
     throw WorkError("raycast: instance pose is singular (zero scale?)");
   }
-  RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_INSTANCE);
-  Check(impl_->device, "rtcNewGeometry(instance)");
-  rtcSetGeometryInstancedScene(geom, mesh.impl()->scene);
   float xfm[12];  // 3x4 row-major
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 4; ++c) xfm[4 * r + c] = static_cast<float>(world_from_mesh(r, c));
-  rtcSetGeometryTransform(geom, 0, RTC_FORMAT_FLOAT3X4_ROW_MAJOR, xfm);
-  rtcCommitGeometry(geom);
-  Check(impl_->device, "rtcCommitGeometry(instance)");
-  const unsigned geom_id = rtcAttachGeometry(impl_->scene, geom);
-  rtcReleaseGeometry(geom);
-  Check(impl_->device, "rtcAttachGeometry(instance)");
-  if (impl_->geoms.size() <= geom_id) impl_->geoms.resize(geom_id + 1);
-  GeomInfo& info = impl_->geoms[geom_id];
+  GeomInfo info;
   info.id = id;
   info.instance = true;
   info.normal_world_from_mesh = linear.inverse().transpose().cast<float>();
+  auto attach = [&](TopScene* top) {
+    RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_INSTANCE);
+    Check(impl_->device, "rtcNewGeometry(instance)");
+    rtcSetGeometryInstancedScene(geom, mesh.impl()->scene);
+    rtcSetGeometryTransform(geom, 0, RTC_FORMAT_FLOAT3X4_ROW_MAJOR, xfm);
+    rtcCommitGeometry(geom);
+    Check(impl_->device, "rtcCommitGeometry(instance)");
+    const unsigned geom_id = rtcAttachGeometry(top->scene, geom);
+    rtcReleaseGeometry(geom);
+    Check(impl_->device, "rtcAttachGeometry(instance)");
+    if (top->geoms.size() <= geom_id) top->geoms.resize(geom_id + 1);
+    top->geoms[geom_id] = info;
+  };
+  attach(&impl_->all);
+  TopScene& only = impl_->only[id];
+  if (only.scene == nullptr) {
+    only.scene = rtcNewScene(impl_->device);
+    Check(impl_->device, "rtcNewScene(instance id)");
+  }
+  attach(&only);
 }
 
 void RaycastScene::AddTriangles(const TriangleMesh& mesh_in_world, uint32_t id) {
   if (impl_->committed) throw WorkError("raycast: AddTriangles after Commit");
   RTCGeometry geom = MakeTriangleGeometry(impl_->device, mesh_in_world, nullptr);
-  const unsigned geom_id = rtcAttachGeometry(impl_->scene, geom);
+  const unsigned geom_id = rtcAttachGeometry(impl_->all.scene, geom);
   rtcReleaseGeometry(geom);
   Check(impl_->device, "rtcAttachGeometry(triangles)");
-  if (impl_->geoms.size() <= geom_id) impl_->geoms.resize(geom_id + 1);
-  impl_->geoms[geom_id].id = id;
-  impl_->geoms[geom_id].instance = false;
+  std::vector<GeomInfo>& geoms = impl_->all.geoms;
+  if (geoms.size() <= geom_id) geoms.resize(geom_id + 1);
+  geoms[geom_id].id = id;
+  geoms[geom_id].instance = false;
 }
 
 void RaycastScene::Commit() {
-  rtcCommitScene(impl_->scene);
+  rtcCommitScene(impl_->all.scene);
   Check(impl_->device, "rtcCommitScene");
+  for (auto& [id, top] : impl_->only) {
+    rtcCommitScene(top.scene);
+    Check(impl_->device, "rtcCommitScene(instance id)");
+  }
   impl_->committed = true;
 }
 
@@ -294,11 +319,11 @@ RayHit RaycastScene::Intersect(const Ray& ray) const {
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(impl_->scene, &context, &rh);
+  rtcIntersect1(impl_->all.scene, &context, &rh);
   Check(impl_->device, "rtcIntersect1");
   RayHit hit;
   if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
-    FillHit(impl_->geoms, rh.hit.geomID, rh.hit.instID[0], rh.hit.primID, rh.ray.tfar, rh.hit.u,
+    FillHit(impl_->all.geoms, rh.hit.geomID, rh.hit.instID[0], rh.hit.primID, rh.ray.tfar, rh.hit.u,
             rh.hit.v, rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z, ray.dir, &hit);
   }
   return hit;
@@ -310,14 +335,15 @@ bool RaycastScene::Occluded(const Ray& ray) const {
   rtcInitIntersectContext(&context);
   RTCRay r;
   SetRay1(ray, &r);
-  rtcOccluded1(impl_->scene, &context, &r);
+  rtcOccluded1(impl_->all.scene, &context, &r);
   Check(impl_->device, "rtcOccluded1");
   return r.tfar < 0.0f;  // Embree sets tfar = -inf on an occluded ray
 }
 
-void RaycastScene::IntersectMany(const std::vector<Ray>& rays, std::vector<RayHit>* hits,
-                                 bool coherent) const {
-  RequireCommitted(impl_->committed);
+namespace {
+
+void IntersectPackets(RTCDevice device, const TopScene& top, const std::vector<Ray>& rays,
+                      std::vector<RayHit>* hits, bool coherent) {
   hits->resize(rays.size());  // every element is overwritten below
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
@@ -338,18 +364,37 @@ void RaycastScene::IntersectMany(const std::vector<Ray>& rays, std::vector<RayHi
       rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
       rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
     }
-    rtcIntersect16(valid, impl_->scene, &context, &rh);
+    rtcIntersect16(valid, top.scene, &context, &rh);
     for (int k = 0; k < count; ++k) {
       if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
         (*hits)[start + k] = RayHit();
         continue;
       }
-      FillHit(impl_->geoms, rh.hit.geomID[k], rh.hit.instID[0][k], rh.hit.primID[k], rh.ray.tfar[k],
+      FillHit(top.geoms, rh.hit.geomID[k], rh.hit.instID[0][k], rh.hit.primID[k], rh.ray.tfar[k],
               rh.hit.u[k], rh.hit.v[k], rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k],
               rays[start + k].dir, &(*hits)[start + k]);
     }
   }
-  Check(impl_->device, "rtcIntersect16");
+  Check(device, "rtcIntersect16");
+}
+
+}  // namespace
+
+void RaycastScene::IntersectMany(const std::vector<Ray>& rays, std::vector<RayHit>* hits,
+                                 bool coherent) const {
+  RequireCommitted(impl_->committed);
+  IntersectPackets(impl_->device, impl_->all, rays, hits, coherent);
+}
+
+void RaycastScene::IntersectManyOnly(uint32_t id, const std::vector<Ray>& rays,
+                                     std::vector<RayHit>* hits, bool coherent) const {
+  RequireCommitted(impl_->committed);
+  const auto it = impl_->only.find(id);
+  if (it == impl_->only.end()) {
+    hits->assign(rays.size(), RayHit());  // no instance has this id: nothing to meet
+    return;
+  }
+  IntersectPackets(impl_->device, it->second, rays, hits, coherent);
 }
 
 void RaycastScene::OccludedMany(const std::vector<Ray>& rays,
@@ -366,7 +411,7 @@ void RaycastScene::OccludedMany(const std::vector<Ray>& rays,
       valid[k] = k < count ? -1 : 0;
       if (k < count) SetRay16(rays[start + k], k, &r);
     }
-    rtcOccluded16(valid, impl_->scene, &context, &r);
+    rtcOccluded16(valid, impl_->all.scene, &context, &r);
     for (int k = 0; k < count; ++k) (*occluded)[start + k] = r.tfar[k] < 0.0f ? 1 : 0;
   }
   Check(impl_->device, "rtcOccluded16");

@@ -94,6 +94,12 @@ class RaycastScene {
   // hit); the incoherent path matched it on every ray compared.
   void IntersectMany(const std::vector<Ray>& rays, std::vector<RayHit>* hits,
                      bool coherent = true) const;
+  // As IntersectMany, but each ray's first hit on the instances of `id` (AddInstance),
+  // passing through everything else, however much lies in front (no hit: no such
+  // instance on the ray). A hit is the very hit IntersectMany reports when nothing else
+  // is in front (the same instance transforms, in a scene of their own).
+  void IntersectManyOnly(uint32_t id, const std::vector<Ray>& rays, std::vector<RayHit>* hits,
+                         bool coherent = true) const;
   void OccludedMany(const std::vector<Ray>& rays, std::vector<uint8_t>* occluded) const;
 
   struct Impl;

@@ -205,6 +205,66 @@ TEST(RaycastTest, PacketEqualsSingleRay) {
   }
 }
 
+// IntersectManyOnly (the finger contacts' "first hit on the target, whatever is in front"):
+// through a stack of 12 foreign squares it still finds the target below (the loop it
+// replaced stepped through at most 7 other surfaces), and where nothing else is in front
+// its hit is the scene's own, bit for bit.
+TEST(RaycastTest, IntersectOnlyPassesEverythingElse) {
+  RaycastDevice device;
+  RaycastMesh square(device, Square(0.1f));
+  RaycastMesh box(device, Box({0.04, 0.05, 0.03}));
+  RaycastScene scene(device);
+  for (int i = 0; i < 12; ++i) {
+    scene.AddInstance(square, Pose({0, 0, 1}, 0.1 * i, {0.0, 0.0, 0.2 + 0.01 * i}),
+                      static_cast<uint32_t>(i + 1));
+  }
+  const uint32_t target = 20;
+  const Eigen::Matrix4d pose = Pose({1, 1, 0}, 0.4, {0.01, -0.01, 0.05});
+  scene.AddInstance(box, pose, target);
+  scene.Commit();
+  std::vector<Ray> down, up;
+  for (int i = 0; i < 37; ++i) {  // not a multiple of 16
+    Ray r;
+    r.origin = {-0.012f + 0.0007f * i, 0.008f - 0.0004f * i, 0.5f};
+    r.dir = {0, 0, -1};
+    down.push_back(r);
+    r.origin.z() = -0.2f;  // from below: nothing but the target on the way
+    r.dir = {0, 0, 1};
+    r.tmax = 0.5f;
+    up.push_back(r);
+  }
+  std::vector<RayHit> all, only;
+  scene.IntersectMany(down, &all);
+  scene.IntersectManyOnly(target, down, &only);
+  for (size_t i = 0; i < down.size(); ++i) {
+    ASSERT_EQ(all[i].id, 12u) << "ray " << i;  // the top square stops the plain query
+    ASSERT_EQ(only[i].id, target) << "ray " << i;
+    // The box top near z = 0.05 + its half extent along the ray (under 0.04 m).
+    EXPECT_NEAR(only[i].t, 0.45f, 0.04f) << "ray " << i;
+  }
+  for (const bool coherent : {true, false}) {
+    scene.IntersectMany(up, &all, coherent);
+    scene.IntersectManyOnly(target, up, &only, coherent);
+    for (size_t i = 0; i < up.size(); ++i) {
+      ASSERT_EQ(all[i].id, target) << "ray " << i;
+      EXPECT_EQ(only[i].id, all[i].id);
+      EXPECT_EQ(only[i].t, all[i].t);
+      EXPECT_EQ(only[i].prim, all[i].prim);
+      EXPECT_EQ(only[i].barycentric, all[i].barycentric);
+      EXPECT_EQ(only[i].normal_world, all[i].normal_world);
+      EXPECT_EQ(only[i].back_face, all[i].back_face);
+    }
+  }
+  // A short ray that ends before the target meets nothing; an id no instance has, nothing.
+  std::vector<Ray> short_rays = {down[0]};
+  short_rays[0].tmax = 0.3f;
+  scene.IntersectManyOnly(target, short_rays, &only);
+  EXPECT_FALSE(only[0].hit());
+  scene.IntersectManyOnly(99, down, &only);
+  ASSERT_EQ(only.size(), down.size());
+  for (const RayHit& h : only) EXPECT_FALSE(h.hit());
+}
+
 TEST(RaycastTest, MisuseThrowsWorkError) {
   RaycastDevice device;
   RaycastScene scene(device);
