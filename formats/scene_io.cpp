@@ -232,12 +232,13 @@ void Compress(ImageJob* job, int level) {
   // Scratch kept by each thread from scene to scene: fresh pages for every image cost more
   // than the copying itself (page faults).
   thread_local std::vector<uint8_t> raw, shuffled, out;
-  raw.resize(size);
-  FillElements(*job, raw.data());
   if (level <= 0) {
-    job->chunk.assign(raw.begin(), raw.end());
+    job->chunk.resize(size);
+    FillElements(*job, job->chunk.data());
     return;
   }
+  raw.resize(size);
+  FillElements(*job, raw.data());
   const uint8_t* input = raw.data();
   if (es > 1) {
     shuffled.resize(size);
