@@ -64,7 +64,10 @@ std::vector<Eigen::Vector3i> HullTriangles(const btConvexHullComputer& hull) {
 // How far the hull's surface stands off the mesh: the largest distance from points on the
 // hull's faces (a barycentric grid on each triangle) to the mesh surface. About 0 for a
 // convex object; the depth of the largest cavity the hull bridges otherwise.
-double HullGapM(const btConvexHullComputer& hull, const SurfaceQuery& surface) {
+// `outside_only`: points inside the object do not count (a part's faces inside the object
+// border other parts, not air).
+double HullGapM(const btConvexHullComputer& hull, const SurfaceQuery& surface,
+                bool outside_only = false) {
   double gap = 0.0;
   for (const Eigen::Vector3i& t : HullTriangles(hull)) {
     const btVector3& a = hull.vertices[t[0]];
@@ -75,7 +78,9 @@ double HullGapM(const btConvexHullComputer& hull, const SurfaceQuery& surface) {
       for (int j = 1; i + j < kSteps; ++j) {
         const btVector3 p = a + (b - a) * (static_cast<float>(i) / kSteps) +
                             (c - a) * (static_cast<float>(j) / kSteps);
-        const float d = surface.Distance(Eigen::Vector3f(p.x(), p.y(), p.z()), 1.0f);
+        const Eigen::Vector3f q(p.x(), p.y(), p.z());
+        if (outside_only && surface.Inside(q)) continue;
+        const float d = surface.Distance(q, 1.0f);
         if (std::isfinite(d)) gap = std::max<double>(gap, d);
       }
     }
@@ -276,6 +281,57 @@ IndexedMesh SimplifyForDecomposition(const TriangleMesh& mesh, int max_triangles
   return ClusterVertices(mesh, size_m / 8);
 }
 
+// How much air the hull of `points` fills: the largest distance from a point of its surface
+// outside the mesh to the mesh (0: none).
+double AirGapM(const Points& points, const SurfaceQuery& surface) {
+  btConvexHullComputer hull;
+  return ComputeHull(points, 0.0, &hull) ? HullGapM(hull, surface, /*outside_only=*/true) : 0.0;
+}
+
+// Cuts the parts that fill concave_min_gap_m or more of air, the worst first, until none
+// does or there are decomposition_cavity_parts parts. HACD's parts are hulls of surface
+// patches, and a patch that is convex on its own, like a cup's outer wall, has the whole cup
+// as its hull: what lands in the cup's mouth rests on it. A cut halves a part's points along
+// their widest principal axis; points within `overlap_m` of the cut go to both halves, so
+// that their hulls overlap instead of leaving a crack.
+void CutPartsFillingCavities(const SurfaceQuery& surface, const PhysicsOptions& options,
+                             double overlap_m, std::vector<Points>* parts) {
+  if (static_cast<int>(parts->size()) >= options.decomposition_cavity_parts) return;
+  std::vector<double> gap(parts->size());
+  for (size_t k = 0; k < parts->size(); ++k) gap[k] = AirGapM((*parts)[k], surface);
+  while (static_cast<int>(parts->size()) < options.decomposition_cavity_parts) {
+    const size_t worst = std::max_element(gap.begin(), gap.end()) - gap.begin();
+    if (gap.empty() || gap[worst] < options.concave_min_gap_m) return;
+    const Points& points = (*parts)[worst];
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3f& p : points) mean += p.cast<double>();
+    mean /= static_cast<double>(points.size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const Eigen::Vector3f& p : points) {
+      const Eigen::Vector3d d = p.cast<double>() - mean;
+      cov += d * d.transpose();
+    }
+    const Eigen::Vector3d axis =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(
+            2);  // the largest eigenvalue's
+    Points low, high;
+    for (const Eigen::Vector3f& p : points) {
+      const double along = (p.cast<double>() - mean).dot(axis);
+      if (along <= overlap_m) low.push_back(p);
+      if (along >= -overlap_m) high.push_back(p);
+    }
+    if (low.size() < 4 || high.size() < 4 || low.size() == points.size() ||
+        high.size() == points.size()) {
+      gap[worst] = 0.0;  // cannot be cut: keep it whole
+      continue;
+    }
+    gap[worst] = AirGapM(low, surface);
+    gap.push_back(AirGapM(high, surface));
+    (*parts)[worst] = std::move(low);
+    parts->push_back(std::move(high));
+  }
+}
+
 std::vector<Part> Decompose(const TriangleMesh& mesh, const SurfaceQuery& surface,
                             const PhysicsOptions& options) {
   IndexedMesh simple = SimplifyForDecomposition(mesh, options.decomposition_max_triangles);
@@ -340,8 +396,13 @@ std::vector<Part> Decompose(const TriangleMesh& mesh, const SurfaceQuery& surfac
       if (through[i]) members[c].push_back(*through[i]);
     }
   }
+  members.erase(std::remove_if(members.begin(), members.end(),
+                               [](const Points& part) { return part.size() < 4; }),
+                members.end());
+  // Cut halves overlap by three margins: the margin's rounding at a half's cut edge lies
+  // within the other half.
+  CutPartsFillingCavities(surface, options, 3.0 * options.collision_margin_m, &members);
   for (const Points& part : members) {
-    if (part.size() < 4) continue;
     Part made = MakePart(part, options);
     if (made.vertices.size() >= 4) parts.push_back(std::move(made));
   }
@@ -352,7 +413,7 @@ std::vector<Part> Decompose(const TriangleMesh& mesh, const SurfaceQuery& surfac
 
 // What a cache entry depends on besides the mesh (its sha256 names the entry).
 std::string CacheParams(const Asset& asset, const PhysicsOptions& o, CollisionShape kind) {
-  char text[256];
+  char text[384];
   if (kind == CollisionShape::kHull) {
     std::snprintf(text, sizeof(text),
                   "hull1 metres_per_unit=%.17g max_vertices=%d margin_m=%.17g "
@@ -361,9 +422,10 @@ std::string CacheParams(const Asset& asset, const PhysicsOptions& o, CollisionSh
                   o.hull_tolerance_m);
   } else {
     std::snprintf(text, sizeof(text),
-                  "hacd3 metres_per_unit=%.17g max_parts=%d max_vertices=%d max_triangles=%d "
-                  "margin_m=%.17g hull_tolerance_m=%.17g",
-                  asset.spec.metres_per_unit, o.decomposition_max_parts, o.hull_max_vertices,
+                  "hacd4 metres_per_unit=%.17g max_parts=%d cavity_parts=%d min_gap_m=%.17g "
+                  "max_vertices=%d max_triangles=%d margin_m=%.17g hull_tolerance_m=%.17g",
+                  asset.spec.metres_per_unit, o.decomposition_max_parts,
+                  o.decomposition_cavity_parts, o.concave_min_gap_m, o.hull_max_vertices,
                   o.decomposition_max_triangles, o.collision_margin_m, o.hull_tolerance_m);
   }
   return text;

@@ -142,6 +142,9 @@ void PhysicsOptions::Declare(OptionTable* t) {
       .Range(0.0, 10.0);
   t->Add("decomposition_max_parts", &decomposition_max_parts, "convex parts per decomposed object")
       .Range(1, 64);
+  t->Add("decomposition_cavity_parts", &decomposition_cavity_parts,
+         "then parts filling concave_min_gap_m of a cavity are cut, up to this many in all")
+      .Range(0, 64);
   t->Add("decomposition_max_triangles", &decomposition_max_triangles,
          "mesh simplified to about this before HACD")
       .Range(100, 1000000);

@@ -156,7 +156,14 @@ struct PhysicsOptions {
   double concave_volume_ratio = 0.8;
   double concave_min_missing_volume_m3 = 5e-5;  // m^3 (50 ml)
   double concave_min_gap_m = 0.01;
-  int decomposition_max_parts = 8;         // convex parts per decomposed object
+  int decomposition_max_parts = 8;  // convex parts per decomposed object (HACD) ...
+  // ... then, if this is more, parts that fill concave_min_gap_m or more of a cavity are cut
+  // in two, the worst first, up to this many parts in all. A cup's outer wall is one convex
+  // patch, and its part the whole cup: what lands in its mouth rests on it, up to the
+  // cavity's depth above the mesh (a half-size YCB mug: 20 mm). Off by default (0): 16 keeps
+  // cups open (20 scaled-scan piles: 19 settled and float <= 0.44 mm, vs 18 and 20 mm) but
+  // on the YCB scans costs 22 % more settle time (1.84 vs 1.51 s per scene, 59 of 60 settled).
+  int decomposition_cavity_parts = 0;
   int decomposition_max_triangles = 3000;  // mesh simplified to about this before HACD
   std::string cache_dir;  // "" = $BINGRASP_CACHE_DIR, $XDG_CACHE_HOME/bingrasp, ~/.cache/...
 

@@ -234,6 +234,16 @@ TEST(PhysicsTest, HullsComeFromTheCacheOnTheSecondBuild) {
             first.models[0].parts_in_object_m[0].size());
 }
 
+// A cup 40 mm across and 40 mm tall, 3 mm walls and floor: a 34 ml cavity 37 mm deep.
+Asset SmallCupAsset(int segments) {
+  return MakeProceduralAsset(
+      "cup",
+      MakeLathe(
+          {{0.0, 0.0}, {0.02, 0.0}, {0.02, 0.04}, {0.017, 0.04}, {0.017, 0.003}, {0.0, 0.003}},
+          segments),
+      0.03);
+}
+
 // A small cup (34 ml cavity, under concave_min_missing_volume_m3) is still decomposed: a hull
 // over its 37 mm deep cavity would leave whatever rests in its mouth floating that far above
 // the mesh. A box stays one hull.
@@ -241,11 +251,7 @@ TEST(PhysicsTest, SmallCupWithADeepCavityIsDecomposed) {
   TempDir cache("small-cup");
   PhysicsOptions physics = TestPhysics(cache.str());
   AssetLibrary assets;
-  assets.assets.push_back(MakeProceduralAsset(
-      "cup",
-      MakeLathe(
-          {{0.0, 0.0}, {0.02, 0.0}, {0.02, 0.04}, {0.017, 0.04}, {0.017, 0.003}, {0.0, 0.003}}, 64),
-      0.03));
+  assets.assets.push_back(SmallCupAsset(64));
   assets.assets.push_back(MakeProceduralAsset("box", MakeBox({0.05, 0.04, 0.03}), 0.1));
   const double cavity_m3 = 3.14159265 * 0.017 * 0.017 * 0.037;
   ASSERT_LT(cavity_m3, physics.concave_min_missing_volume_m3);
@@ -257,6 +263,74 @@ TEST(PhysicsTest, SmallCupWithADeepCavityIsDecomposed) {
   physics.concave_min_gap_m = 1.0;
   const CollisionLibrary no_gap_rule = CollisionLibrary::Build(assets, physics, 1);
   EXPECT_EQ(no_gap_rule.models[0].kind, CollisionShape::kHull);
+}
+
+// Whether p lies inside the convex hull of `points` grown by `grow_m`: no plane through
+// three of the points that has them all on one side has p more than grow_m beyond it (enough
+// for the few hundred vertices of a part).
+bool InsideGrownHull(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& p,
+                     float grow_m) {
+  const size_t n = points.size();
+  for (size_t a = 0; a < n; ++a) {
+    for (size_t b = a + 1; b < n; ++b) {
+      for (size_t c = b + 1; c < n; ++c) {
+        Eigen::Vector3f normal = (points[b] - points[a]).cross(points[c] - points[a]);
+        if (normal.norm() < 1e-9f) continue;
+        normal.normalize();
+        float lo = 0, hi = 0;
+        for (const Eigen::Vector3f& q : points) {
+          const float d = normal.dot(q - points[a]);
+          lo = std::min(lo, d);
+          hi = std::max(hi, d);
+        }
+        if (lo < -1e-6f && hi > 1e-6f) continue;         // not a supporting plane
+        const float inward = hi > 1e-6f ? 1.0f : -1.0f;  // towards the points
+        if (inward * normal.dot(p - points[a]) < -grow_m) return false;
+      }
+    }
+  }
+  return true;
+}
+
+// A cup's outer wall is one convex surface patch, and HACD's part for it (the patch's hull)
+// is the whole cup: whatever lands in its mouth rests on that part, up to the cavity's depth
+// above the mesh (a half-size YCB mug: 20 mm). Parts that fill concave_min_gap_m of a cavity
+// are cut until none does (up to decomposition_cavity_parts): the cavity's axis is then free.
+TEST(PhysicsTest, CupDecompositionLeavesItsCavityOpen) {
+  TempDir cache("cup-cavity");
+  PhysicsOptions physics = TestPhysics(cache.str());
+  AssetLibrary assets;
+  assets.assets.push_back(SmallCupAsset(32));
+  // Points on the cavity's axis, from 5 mm above its floor to 5 mm below the rim: all air.
+  auto filled = [&](const CollisionModel& m) {
+    int n = 0;
+    for (int i = 0; i < 10; ++i) {
+      const Eigen::Vector3f p(0.0f, 0.0f, 0.008f + 0.003f * i);
+      for (size_t k = 0; k < m.parts_in_object_m.size(); ++k) {
+        // The proxy is each part's hull grown by its margin.
+        if (InsideGrownHull(m.parts_in_object_m[k], p, static_cast<float>(m.part_margin_m[k]))) {
+          ++n;
+          break;
+        }
+      }
+    }
+    return n;
+  };
+  physics.decomposition_cavity_parts = 0;  // no cuts
+  const CollisionLibrary uncut = CollisionLibrary::Build(assets, physics, 1);
+  ASSERT_EQ(uncut.models[0].kind, CollisionShape::kDecomposition);
+  EXPECT_LE(uncut.models[0].parts_in_object_m.size(), 8u);
+  EXPECT_EQ(filled(uncut.models[0]), 10) << "HACD's parts alone should fill the cavity";
+  physics.decomposition_cavity_parts = 16;
+  const CollisionLibrary cut = CollisionLibrary::Build(assets, physics, 1);
+  ASSERT_EQ(cut.models[0].kind, CollisionShape::kDecomposition);
+  EXPECT_GT(cut.models[0].parts_in_object_m.size(), uncut.models[0].parts_in_object_m.size());
+  EXPECT_LE(cut.models[0].parts_in_object_m.size(), 16u);
+  EXPECT_EQ(filled(cut.models[0]), 0) << "the cavity's axis should be free";
+  // The cut parts still hold the mesh: thin wall parts (3 mm here) keep a smaller margin,
+  // and what sticks out of them stays within the tolerance plus one margin.
+  EXPECT_LE(MeshOutsideProxyM(cut.models[0], assets.assets[0].mesh),
+            physics.hull_tolerance_m + physics.collision_margin_m);
 }
 
 // Resting proxies do not pass into each other: smooth convex objects (spheres and cylinders,
@@ -428,7 +502,8 @@ TEST(PhysicsTest, MugIsDecomposedAndTheCacheIsReused) {
   EXPECT_LT(m.volume_ratio, physics.concave_volume_ratio);
   ASSERT_EQ(m.kind, CollisionShape::kDecomposition);
   EXPECT_GT(m.parts_in_object_m.size(), 1u);
-  EXPECT_LE(static_cast<int>(m.parts_in_object_m.size()), physics.decomposition_max_parts);
+  EXPECT_LE(static_cast<int>(m.parts_in_object_m.size()),
+            std::max(physics.decomposition_max_parts, physics.decomposition_cavity_parts));
   for (const auto& part : m.parts_in_object_m) {
     EXPECT_LE(static_cast<int>(part.size()), physics.hull_max_vertices);
   }

@@ -56,6 +56,8 @@ physics:
   concave_min_missing_volume_m3: 5.0e-5  # ... and cavities of 50 ml or more ...
   concave_min_gap_m: 0.01        # ... or the hull 10 mm or more off the mesh -> decomposition
   decomposition_max_parts: 8     # convex parts per decomposed object
+  decomposition_cavity_parts: 0  # > 8 (e.g. 16): then cut parts that fill a cavity (cups,
+                                 #   bowls) up to this many in all; slower settling
   decomposition_max_triangles: 3000  # mesh simplified to about this before HACD
   cache_dir: ""                  # "" = $BINGRASP_CACHE_DIR, $XDG_CACHE_HOME/bingrasp or ~/.cache/bingrasp
 
