@@ -593,7 +593,7 @@ void WriteSceneImpl(const std::string& path, const SceneRecord& scene,
   }
   jobs.clear();
   WriteFileAtomic(path, bytes.data(), bytes.size());
-  constexpr size_t kKeepBytes = size_t{256} << 20;  // an uncompressed scene of 20 views
+  constexpr size_t kKeepBytes = size_t{64} << 20;  // a compressed scene of 20 views
   if (bytes.capacity() > kKeepBytes) std::vector<uint8_t>().swap(bytes);
 }
 
