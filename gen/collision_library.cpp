@@ -299,9 +299,9 @@ void CutPartsFillingCavities(const SurfaceQuery& surface, const PhysicsOptions& 
   if (static_cast<int>(parts->size()) >= options.decomposition_cavity_parts) return;
   std::vector<double> gap(parts->size());
   for (size_t k = 0; k < parts->size(); ++k) gap[k] = AirGapM((*parts)[k], surface);
-  while (static_cast<int>(parts->size()) < options.decomposition_cavity_parts) {
+  while (!gap.empty() && static_cast<int>(parts->size()) < options.decomposition_cavity_parts) {
     const size_t worst = std::max_element(gap.begin(), gap.end()) - gap.begin();
-    if (gap.empty() || gap[worst] < options.concave_min_gap_m) return;
+    if (gap[worst] < options.concave_min_gap_m) return;
     const Points& points = (*parts)[worst];
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (const Eigen::Vector3f& p : points) mean += p.cast<double>();
@@ -311,9 +311,9 @@ void CutPartsFillingCavities(const SurfaceQuery& surface, const PhysicsOptions& 
       const Eigen::Vector3d d = p.cast<double>() - mean;
       cov += d * d.transpose();
     }
-    const Eigen::Vector3d axis =
-        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(
-            2);  // the largest eigenvalue's
+    // The eigenvector of the largest eigenvalue (Eigen sorts them increasing).
+    const Eigen::Matrix3d axes = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors();
+    const Eigen::Vector3d axis = axes.col(2);
     Points low, high;
     for (const Eigen::Vector3f& p : points) {
       const double along = (p.cast<double>() - mean).dot(axis);
