@@ -19,6 +19,10 @@ void FingerLabelOptions::Declare(OptionTable* t) {
       .Range(0.25, 15.0);
   t->Add("max_grid_cells", &max_grid_cells, "height-map cells per side; coarser beyond it")
       .Range(64, 16384);
+  t->Add("refine_step", &refine_step,
+         "with stride 1: evaluate every refine_step-th pixel, then exactly wherever the lattice "
+         "around a cell disagrees in any bin's verdict (1 = every pixel exactly)")
+      .Range(1, 16);
 }
 
 FingerLabelOptions FingerLabelOptions::FromConfig(const ConfigMap& c) {

@@ -19,6 +19,11 @@ struct FingerLabelOptions {
   double level_quantum_m = 0.001;          // tip levels are rounded to this (exact-check cache key)
   double world_down_angle_step_deg = 3.0;  // rotated-grid spacing for world-down approach
   int max_grid_cells = 2048;               // per side; a coarser cell is used beyond it
+  // With annotate.stride 1: evaluate every refine_step-th pixel first, then exactly every
+  // pixel whose lattice cell and its neighbours disagree in any bin's verdict (success, tip
+  // depth, push) or best bin; pixels inside agreeing cells copy it and interpolate the width.
+  // 1 = every pixel exactly.
+  int refine_step = 2;
 
   void Declare(OptionTable* table);  // the one declaration of every key (annotate_options.cpp)
   static FingerLabelOptions FromConfig(const ConfigMap& section);

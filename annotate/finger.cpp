@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <limits>
 #include <memory>
@@ -226,6 +227,10 @@ int InnerCells(double half_m, double error_m, double h) {
 struct AngleTask {
   double phi = 0.0;  // closing direction's angle in the (e1, e2) plane
   std::vector<PixelTask> items;
+  // The rotated grid's extent (rotated-grid X, Y of the task's pixels, m): that of every
+  // object pixel of the view the task holds, also when only some of them are evaluated, so
+  // that a pixel's verdict does not depend on which others are evaluated with it.
+  double X0 = 0.0, X1 = 0.0, Y0 = 0.0, Y1 = 0.0;
 };
 
 struct ObjectPixel {
@@ -295,12 +300,23 @@ class FingerLabeler {
     }
     return static_cast<uint16_t>(hit.id);
   }
-  void CollectPixels(int stride);
+  void CollectPixels();
   void BuildHeightMap(int threads, FingerLabelStats* stats);
   void BuildTasks();
+  void SetExtents();  // every task's grid extent, from all its items
   void Rotate(const AngleTask& task, bool push, RotatedMaps* r) const;
-  void Evaluate(const AngleTask& task, bool push, const RotatedMaps& r,
+  // One task's items into `results`. refine_step > 1: the items of lattice pixels first, then
+  // each other item copies its lattice cell's verdict where the cell and its neighbours agree
+  // (CopyFromLattice), or is evaluated.
+  void Evaluate(int task_index, const AngleTask& task, bool push, const RotatedMaps& r,
                 std::vector<BinResult>* results, FingerLabelStats* stats) const;
+  struct EvaluateScratch;
+  void EvaluateItem(const PixelTask& item, double phi, bool push, const RotatedMaps& r,
+                    EvaluateScratch* scratch, std::vector<BinResult>* results,
+                    FingerLabelStats* stats) const;
+  // `cell_agrees`: by (lattice cell, bin), -1 undecided, else whether the cell agrees.
+  bool CopyFromLattice(const PixelTask& item, int task_index, bool push, int step,
+                       std::vector<int8_t>* cell_agrees, std::vector<BinResult>* results) const;
   // `target_hits_only`: each ray's first target hit counts, whatever it passes on the way (an
   // exact sweep then decides about the other surfaces).
   ExactResult ExactCheck(const RotatedMaps& r, double Y, int xl, int xr, double level, double top_l,
@@ -341,13 +357,20 @@ class FingerLabeler {
   std::vector<double> depths_;
   std::vector<bool> holds_;  // by instance id: the grip holds the weight
   std::vector<ObjectPixel> pixels_;
+  std::vector<int> slot_of_;         // by pixel (v * width + u): index into pixels_, or -1
+  std::vector<uint16_t> id_of_;      // by pixel: the object's instance id, 0 = none
+  std::vector<uint8_t> on_lattice_;  // by slot: evaluated first (refine_step_ > 1)
+  int cells_x_ = 0, cells_y_ = 0;    // lattice cells across and down the image
+  std::vector<int> task_of_;         // by slot * kNumAngleBins + bin: the task holding it
+  std::vector<uint8_t> push_tried_;  // by slot: a push candidate (no first-pass success)
+  int refine_step_ = 1;
   HeightMap map_;
   std::vector<AngleTask> tasks_;
 };
 
-void FingerLabeler::CollectPixels(int stride) {
-  for (int v = 0; v < surface_.height; v += stride) {
-    for (int u = 0; u < surface_.width; u += stride) {
+void FingerLabeler::CollectPixels() {
+  for (int v = 0; v < surface_.height; ++v) {
+    for (int u = 0; u < surface_.width; ++u) {
       const RayHit& hit = surface_.at(u, v);
       if (!IsObject(hit.id)) continue;
       ObjectPixel p;
@@ -464,6 +487,7 @@ void FingerLabeler::BuildTasks() {
       for (int s = 0; s < static_cast<int>(pixels_.size()); ++s) task.items.push_back({s, k});
       tasks_.push_back(std::move(task));
     }
+    SetExtents();
     return;
   }
   const double step = options_.world_down_angle_step_deg * kPi / 180.0;
@@ -485,21 +509,30 @@ void FingerLabeler::BuildTasks() {
   for (AngleTask& t : by_rotation) {
     if (!t.items.empty()) tasks_.push_back(std::move(t));
   }
+  SetExtents();
+}
+
+void FingerLabeler::SetExtents() {
+  for (AngleTask& task : tasks_) {
+    const double cs = std::cos(task.phi), sn = std::sin(task.phi);
+    task.X0 = task.Y0 = std::numeric_limits<double>::infinity();
+    task.X1 = task.Y1 = -task.X0;
+    for (const PixelTask& item : task.items) {
+      const ObjectPixel& px = pixels_[item.slot];
+      const double X = px.x * cs + px.y * sn, Y = -px.x * sn + px.y * cs;
+      task.X0 = std::min(task.X0, X);
+      task.X1 = std::max(task.X1, X);
+      task.Y0 = std::min(task.Y0, Y);
+      task.Y1 = std::max(task.Y1, Y);
+    }
+  }
 }
 
 void FingerLabeler::Rotate(const AngleTask& task, bool push, RotatedMaps* r) const {
   const HeightMap& m = map_;
   const double cs = std::cos(task.phi), sn = std::sin(task.phi);
-  // Only the part of the grid the task's grasps can touch.
-  double X0 = std::numeric_limits<double>::infinity(), X1 = -X0, Y0 = X0, Y1 = -X0;
-  for (const PixelTask& item : task.items) {
-    const ObjectPixel& px = pixels_[item.slot];
-    const double X = px.x * cs + px.y * sn, Y = -px.x * sn + px.y * cs;
-    X0 = std::min(X0, X);
-    X1 = std::max(X1, X);
-    Y0 = std::min(Y0, Y);
-    Y1 = std::max(Y1, Y);
-  }
+  // Only the part of the grid the grasps of the view's pixels can touch.
+  double X0 = task.X0, X1 = task.X1, Y0 = task.Y0, Y1 = task.Y1;
   const double sample_error = std::sqrt(0.5) * m.h;
   r->rows_out = OuterCells(jaws_.width_m / 2, sample_error, m.h);
   r->rows_in = InnerCells(jaws_.width_m / 2, sample_error, m.h);
@@ -756,8 +789,40 @@ ExactResult FingerLabeler::ExactCheck(const RotatedMaps& r, double Y, int xl, in
   return result;
 }
 
-void FingerLabeler::Evaluate(const AngleTask& task, bool push, const RotatedMaps& r,
+struct FingerLabeler::EvaluateScratch {
+  std::unordered_map<uint64_t, ExactResult> cache;  // exact checks, for the task's items
+  std::vector<Ray> rays;
+  std::vector<RayHit> hits;
+  SweepHint descend_hint, closing_hint;
+};
+
+void FingerLabeler::Evaluate(int task_index, const AngleTask& task, bool push, const RotatedMaps& r,
                              std::vector<BinResult>* results, FingerLabelStats* stats) const {
+  EvaluateScratch scratch;
+  scratch.cache.reserve(4096);
+  const int step = refine_step_;
+  for (const PixelTask& item : task.items) {
+    if (step == 1 || on_lattice_[item.slot]) {
+      EvaluateItem(item, task.phi, push, r, &scratch, results, stats);
+    }
+  }
+  if (step == 1) return;
+  // Each lattice cell's agreement per bin, decided once for the pixels inside it.
+  thread_local std::vector<int8_t> cell_agrees;
+  cell_agrees.assign(static_cast<size_t>(cells_x_) * cells_y_ * kNumAngleBins, -1);
+  for (const PixelTask& item : task.items) {
+    if (on_lattice_[item.slot]) continue;
+    if (CopyFromLattice(item, task_index, push, step, &cell_agrees, results)) {
+      if (stats != nullptr) stats->lattice_copies += 1;
+      continue;
+    }
+    EvaluateItem(item, task.phi, push, r, &scratch, results, stats);
+  }
+}
+
+void FingerLabeler::EvaluateItem(const PixelTask& item, double phi, bool push, const RotatedMaps& r,
+                                 EvaluateScratch* scratch, std::vector<BinResult>* results,
+                                 FingerLabelStats* stats) const {
   const HeightMap& m = map_;
   const double h = m.h;
   const double cs = r.cs, sn = r.sn;
@@ -766,158 +831,217 @@ void FingerLabeler::Evaluate(const AngleTask& task, bool push, const RotatedMaps
   const double quantum = options_.level_quantum_m;
   const int rows_out = r.rows_out;
   const double half_w = jaws_.width_m / 2;
-  std::unordered_map<uint64_t, ExactResult> cache;
-  cache.reserve(4096);
-  std::vector<Ray> rays;
-  std::vector<RayHit> hits;
-  SweepHint descend_hint, closing_hint;
   const int nx = r.nx, ny = r.ny;
-  for (const PixelTask& item : task.items) {
-    const ObjectPixel& px = pixels_[item.slot];
-    BinResult& out = (*results)[static_cast<size_t>(item.slot) * kNumAngleBins + item.bin];
-    if (stats != nullptr) stats->candidates += 1;
-    if (!holds_[px.id]) continue;
-    const double X = px.x * cs + px.y * sn, Y = -px.x * sn + px.y * cs;
-    const double Xc = (X - r.X0) / h, Yc = (Y - r.Y0) / h;
-    const int J = static_cast<int>(std::floor(Yc));
-    const int I_fl = static_cast<int>(std::floor(Xc - footprint_cells));
-    const int I_fr = static_cast<int>(std::floor(Xc + footprint_cells));
-    if (J - rows_out < 0 || J + rows_out >= ny || I_fl < 0 || I_fr >= nx) continue;  // off map
-    const int I_lo = static_cast<int>(std::ceil(Xc - half_open_cells - 0.5));
-    const int I_hi = static_cast<int>(std::floor(Xc + half_open_cells - 0.5));
-    const size_t row0 = static_cast<size_t>(J) * nx;
-    // Push: only where the walls removed from the maps lie under the gripper's reach (the
-    // fingers' windows and the closing line between them); elsewhere the maps are the
-    // first pass's, and so is the verdict.
-    if (push) {
-      if (stats != nullptr) stats->push_candidates += 1;
-      if (r.WallsIn(I_fl - r.cols_out, I_fr + r.cols_out, J - rows_out, J + rows_out) == 0) {
-        if (stats != nullptr) stats->push_no_wall += 1;
-        continue;
-      }
-    }
-    int scan_lo = I_lo, scan_hi = I_hi;
-    // Each finger's footprint samples, scanned once (at the first depth that needs them).
-    const float deepest_tip = static_cast<float>(px.depth + depths_.front());
-    bool scanned[2] = {false, false};
-    FootprintSamples samples[2];
-    bool swept_clear = false;  // the exact sweep found both fingers clear to a deeper tip
-    for (double d : depths_) {
-      const double tip = px.depth + d;
-      const int64_t level_q = std::llround(tip / quantum);
-      const double level = level_q * quantum;
-      const float lv = static_cast<float>(level);
-      // (a) both open fingers descend to the tip without touching anything.
-      const float tip_f = static_cast<float>(tip);
-      const bool clear_l = r.footprint_out[row0 + I_fl] > tip_f;
-      const bool clear_r = r.footprint_out[row0 + I_fr] > tip_f;
-      if (!clear_l || !clear_r) {
-        if (r.footprint_in[row0 + I_fl] <= tip_f || r.footprint_in[row0 + I_fr] <= tip_f) {
-          continue;  // surely blocked
-        }
-        // Something near a footprint's edge: the samples with the exact rectangle, then,
-        // where a sample is within a cell of it, the exact swept-solid test (push
-        // candidates, whose walls are removed from the maps, count as blocked there).
-        bool near = false, blocked = false;
-        for (int side = 0; side < 2 && !blocked; ++side) {
-          if (side == 0 ? clear_l : clear_r) continue;
-          if (!scanned[side]) {
-            samples[side] = ScanFootprint(r, X, Y, J, side == 0 ? I_fl : I_fr,
-                                          side == 0 ? -1.0 : 1.0, deepest_tip);
-            scanned[side] = true;
-          }
-          blocked = samples[side].inside <= tip_f;
-          near = near || samples[side].near <= tip_f;
-        }
-        if (blocked) continue;
-        if (near && !swept_clear) {  // clear to a deeper tip is clear to this one
-          if (push) continue;
-          if (stats != nullptr) stats->clearance_sweeps += 1;
-          if (!FingersDescendClear(px, task.phi, d, &descend_hint)) continue;
-          swept_clear = true;
-        }
-      }
-      if (stats != nullptr) stats->clearance_passed += 1;
-      // (b) the first occupied cells from each jaw (2.5D contacts) over the outer window, so
-      // that nothing the pads can meet is passed over.
-      // Levels fall from depth to depth, so the contacts only move inwards: each scan
-      // starts where the previous one stopped.
-      const float* row = r.width_out.data() + row0;
-      int xl = -1, xr = -1;
-      for (int I = scan_lo; I <= scan_hi; ++I) {
-        if (row[I] < lv) {
-          xl = I;
-          break;
-        }
-      }
-      if (xl < 0) break;  // nothing between the jaws at this level, nor higher up
-      for (int I = scan_hi; I >= xl; --I) {
-        if (row[I] < lv) {
-          xr = I;
-          break;
-        }
-      }
-      scan_lo = xl;
-      scan_hi = xr;
-      // Whose they are: all the target's, or another surface near or on the pads.
-      double top[2] = {kInf, kInf};
-      bool foreign = false, surely_foreign = false;
-      for (int side = 0; side < 2; ++side) {
-        const int I = side == 0 ? xl : xr;
-        bool target_here = false, foreign_inside = false;
-        for (int j = J - rows_out; j <= J + rows_out; ++j) {
-          const size_t idx = static_cast<size_t>(j) * nx + I;
-          const float dv = r.depth[idx];
-          if (dv >= lv) continue;
-          top[side] = std::min<double>(top[side], dv);
-          if (r.owner[idx] == px.id) {
-            target_here = true;
-            continue;
-          }
-          // Another surface: where its sample lies across the pad (exactly).
-          const HeightMap::Cell& src = r.source[idx];
-          if (src.i < 0) continue;
-          const double across = std::abs(m.RotatedRay(src, cs, sn).y() - Y);
-          if (across > half_w + h) continue;  // beside the pad, more than a cell away
-          foreign = true;
-          foreign_inside = foreign_inside || across <= half_w;
-        }
-        surely_foreign = surely_foreign || (foreign_inside && !target_here);
-      }
-      if (surely_foreign) continue;
-      // (b, c) exact contacts, cached per closing line, contact cells and tip level. With
-      // another surface near the pads, the rays find the target's contacts (passing other
-      // surfaces) and the pads' exact sweep to them, at this pixel's own position, must meet
-      // nothing but the target.
-      const uint64_t key =
-          (static_cast<uint64_t>(J) << 48) ^ (static_cast<uint64_t>(xl & 0xFFFF) << 32) ^
-          (static_cast<uint64_t>(xr & 0xFFFF) << 16) ^ static_cast<uint64_t>(level_q & 0xFFFF) ^
-          (foreign ? (1ull << 47) : 0ull);
-      ExactResult exact;
-      auto it = cache.find(key);
-      if (it != cache.end()) {
-        exact = it->second;
-        if (stats != nullptr) stats->cache_hits += 1;
-      } else {
-        exact = ExactCheck(r, r.Y0 + (J + 0.5) * h, xl, xr, level, top[0], top[1], px.id, push,
-                           foreign && !push, &rays, &hits, stats);
-        cache.emplace(key, exact);
-      }
-      if (exact.ok && foreign && !push) {
-        if (stats != nullptr) stats->closing_sweeps += 1;
-        if (!PadsCloseOnTargetOnly(px, task.phi, d, X, exact, &closing_hint)) continue;
-      }
-      if (!exact.ok) continue;
-      if (push) {
-        out.push = true;
-      } else {
-        out.width_m = exact.width_m;
-        out.depth_m = static_cast<float>(d);
-        out.quality = exact.quality;
-      }
-      break;  // deepest success found
+  const ObjectPixel& px = pixels_[item.slot];
+  BinResult& out = (*results)[static_cast<size_t>(item.slot) * kNumAngleBins + item.bin];
+  if (stats != nullptr) stats->candidates += 1;
+  if (!holds_[px.id]) return;
+  const double X = px.x * cs + px.y * sn, Y = -px.x * sn + px.y * cs;
+  const double Xc = (X - r.X0) / h, Yc = (Y - r.Y0) / h;
+  const int J = static_cast<int>(std::floor(Yc));
+  const int I_fl = static_cast<int>(std::floor(Xc - footprint_cells));
+  const int I_fr = static_cast<int>(std::floor(Xc + footprint_cells));
+  if (J - rows_out < 0 || J + rows_out >= ny || I_fl < 0 || I_fr >= nx) return;  // off map
+  const int I_lo = static_cast<int>(std::ceil(Xc - half_open_cells - 0.5));
+  const int I_hi = static_cast<int>(std::floor(Xc + half_open_cells - 0.5));
+  const size_t row0 = static_cast<size_t>(J) * nx;
+  // Push: only where the walls removed from the maps lie under the gripper's reach (the
+  // fingers' windows and the closing line between them); elsewhere the maps are the
+  // first pass's, and so is the verdict.
+  if (push) {
+    if (stats != nullptr) stats->push_candidates += 1;
+    if (r.WallsIn(I_fl - r.cols_out, I_fr + r.cols_out, J - rows_out, J + rows_out) == 0) {
+      if (stats != nullptr) stats->push_no_wall += 1;
+      return;
     }
   }
+  int scan_lo = I_lo, scan_hi = I_hi;
+  // Each finger's footprint samples, scanned once (at the first depth that needs them).
+  const float deepest_tip = static_cast<float>(px.depth + depths_.front());
+  bool scanned[2] = {false, false};
+  FootprintSamples samples[2];
+  bool swept_clear = false;  // the exact sweep found both fingers clear to a deeper tip
+  for (double d : depths_) {
+    const double tip = px.depth + d;
+    const int64_t level_q = std::llround(tip / quantum);
+    const double level = level_q * quantum;
+    const float lv = static_cast<float>(level);
+    // (a) both open fingers descend to the tip without touching anything.
+    const float tip_f = static_cast<float>(tip);
+    const bool clear_l = r.footprint_out[row0 + I_fl] > tip_f;
+    const bool clear_r = r.footprint_out[row0 + I_fr] > tip_f;
+    if (!clear_l || !clear_r) {
+      if (r.footprint_in[row0 + I_fl] <= tip_f || r.footprint_in[row0 + I_fr] <= tip_f) {
+        continue;  // surely blocked
+      }
+      // Something near a footprint's edge: the samples with the exact rectangle, then,
+      // where a sample is within a cell of it, the exact swept-solid test (push
+      // candidates, whose walls are removed from the maps, count as blocked there).
+      bool near = false, blocked = false;
+      for (int side = 0; side < 2 && !blocked; ++side) {
+        if (side == 0 ? clear_l : clear_r) continue;
+        if (!scanned[side]) {
+          samples[side] = ScanFootprint(r, X, Y, J, side == 0 ? I_fl : I_fr, side == 0 ? -1.0 : 1.0,
+                                        deepest_tip);
+          scanned[side] = true;
+        }
+        blocked = samples[side].inside <= tip_f;
+        near = near || samples[side].near <= tip_f;
+      }
+      if (blocked) continue;
+      if (near && !swept_clear) {  // clear to a deeper tip is clear to this one
+        if (push) continue;
+        if (stats != nullptr) stats->clearance_sweeps += 1;
+        if (!FingersDescendClear(px, phi, d, &scratch->descend_hint)) continue;
+        swept_clear = true;
+      }
+    }
+    if (stats != nullptr) stats->clearance_passed += 1;
+    // (b) the first occupied cells from each jaw (2.5D contacts) over the outer window, so
+    // that nothing the pads can meet is passed over.
+    // Levels fall from depth to depth, so the contacts only move inwards: each scan
+    // starts where the previous one stopped.
+    const float* row = r.width_out.data() + row0;
+    int xl = -1, xr = -1;
+    for (int I = scan_lo; I <= scan_hi; ++I) {
+      if (row[I] < lv) {
+        xl = I;
+        break;
+      }
+    }
+    if (xl < 0) break;  // nothing between the jaws at this level, nor higher up
+    for (int I = scan_hi; I >= xl; --I) {
+      if (row[I] < lv) {
+        xr = I;
+        break;
+      }
+    }
+    scan_lo = xl;
+    scan_hi = xr;
+    // Whose they are: all the target's, or another surface near or on the pads.
+    double top[2] = {kInf, kInf};
+    bool foreign = false, surely_foreign = false;
+    for (int side = 0; side < 2; ++side) {
+      const int I = side == 0 ? xl : xr;
+      bool target_here = false, foreign_inside = false;
+      for (int j = J - rows_out; j <= J + rows_out; ++j) {
+        const size_t idx = static_cast<size_t>(j) * nx + I;
+        const float dv = r.depth[idx];
+        if (dv >= lv) continue;
+        top[side] = std::min<double>(top[side], dv);
+        if (r.owner[idx] == px.id) {
+          target_here = true;
+          continue;
+        }
+        // Another surface: where its sample lies across the pad (exactly).
+        const HeightMap::Cell& src = r.source[idx];
+        if (src.i < 0) continue;
+        const double across = std::abs(m.RotatedRay(src, cs, sn).y() - Y);
+        if (across > half_w + h) continue;  // beside the pad, more than a cell away
+        foreign = true;
+        foreign_inside = foreign_inside || across <= half_w;
+      }
+      surely_foreign = surely_foreign || (foreign_inside && !target_here);
+    }
+    if (surely_foreign) continue;
+    // (b, c) exact contacts, cached per closing line, contact cells and tip level. With
+    // another surface near the pads, the rays find the target's contacts (passing other
+    // surfaces) and the pads' exact sweep to them, at this pixel's own position, must meet
+    // nothing but the target.
+    const uint64_t key = (static_cast<uint64_t>(J) << 48) ^
+                         (static_cast<uint64_t>(xl & 0xFFFF) << 32) ^
+                         (static_cast<uint64_t>(xr & 0xFFFF) << 16) ^
+                         static_cast<uint64_t>(level_q & 0xFFFF) ^ (foreign ? (1ull << 47) : 0ull);
+    ExactResult exact;
+    auto it = scratch->cache.find(key);
+    if (it != scratch->cache.end()) {
+      exact = it->second;
+      if (stats != nullptr) stats->cache_hits += 1;
+    } else {
+      exact = ExactCheck(r, r.Y0 + (J + 0.5) * h, xl, xr, level, top[0], top[1], px.id, push,
+                         foreign && !push, &scratch->rays, &scratch->hits, stats);
+      scratch->cache.emplace(key, exact);
+    }
+    if (exact.ok && foreign && !push) {
+      if (stats != nullptr) stats->closing_sweeps += 1;
+      if (!PadsCloseOnTargetOnly(px, phi, d, X, exact, &scratch->closing_hint)) continue;
+    }
+    if (!exact.ok) continue;
+    if (push) {
+      out.push = true;
+    } else {
+      out.width_m = exact.width_m;
+      out.depth_m = static_cast<float>(d);
+      out.quality = exact.quality;
+    }
+    break;  // deepest success found
+  }
+}
+
+bool FingerLabeler::CopyFromLattice(const PixelTask& item, int task_index, bool push, int step,
+                                    std::vector<int8_t>* cell_agrees,
+                                    std::vector<BinResult>* results) const {
+  const int w = surface_.width, h = surface_.height;
+  const ObjectPixel& px = pixels_[item.slot];
+  const int u0 = px.u - px.u % step, v0 = px.v - px.v % step, u1 = u0 + step, v1 = v0 + step;
+  if (u1 >= w || v1 >= h) return false;
+  const int k = item.bin;
+  auto slot_at = [&](int u, int v) { return slot_of_[static_cast<size_t>(v) * w + u]; };
+  auto id_at = [&](int u, int v) { return id_of_[static_cast<size_t>(v) * w + u]; };
+  // The bin's result at a lattice pixel, when this task evaluated it (in the push pass:
+  // when that pixel was a push candidate too); else null.
+  auto lattice = [&](int c) -> const BinResult* {
+    if (task_of_[static_cast<size_t>(c) * kNumAngleBins + k] != task_index) return nullptr;
+    if (push && !push_tried_[c]) return nullptr;
+    return &(*results)[static_cast<size_t>(c) * kNumAngleBins + k];
+  };
+  if (id_at(u0, v0) != px.id) return false;
+  const BinResult* c00 = lattice(slot_at(u0, v0));
+  if (c00 == nullptr) return false;
+  int8_t& agrees =
+      (*cell_agrees)[(static_cast<size_t>(v0 / step) * cells_x_ + u0 / step) * kNumAngleBins + k];
+  if (agrees < 0) {
+    auto same_verdict = [&](const BinResult& a, const BinResult& b) {
+      if (push) return a.push == b.push;
+      return (a.quality >= 0.0f) == (b.quality >= 0.0f) &&
+             (a.quality < 0.0f || a.depth_m == b.depth_m);
+    };
+    // The four corners must see the object; they and the lattice points of the eight
+    // neighbouring cells that see it must agree: a verdict boundary one lattice step away can
+    // reach into this cell between its corners.
+    agrees = 1;
+    for (int j = -1; j <= 2 && agrees; ++j) {
+      for (int i = -1; i <= 2 && agrees; ++i) {
+        const int cu = u0 + i * step, cv = v0 + j * step;
+        if (cu < 0 || cv < 0 || cu >= w || cv >= h) continue;
+        const bool corner = i >= 0 && i <= 1 && j >= 0 && j <= 1;
+        if (id_at(cu, cv) != px.id) {
+          if (corner) agrees = 0;
+          continue;
+        }
+        const BinResult* r = lattice(slot_at(cu, cv));
+        if (r == nullptr || !same_verdict(*r, *c00)) agrees = 0;
+      }
+    }
+  }
+  if (!agrees) return false;
+  BinResult& out = (*results)[static_cast<size_t>(item.slot) * kNumAngleBins + k];
+  if (push) {
+    out.push = c00->push;
+    return true;
+  }
+  if (c00->quality < 0.0f) return true;  // a failure, as the result starts
+  const BinResult& c10 = *lattice(slot_at(u1, v0));
+  const BinResult& c01 = *lattice(slot_at(u0, v1));
+  const BinResult& c11 = *lattice(slot_at(u1, v1));
+  const float fu = static_cast<float>(px.u - u0) / step, fv = static_cast<float>(px.v - v0) / step;
+  auto lerp = [&](float a00, float a10, float a01, float a11) {
+    return (1 - fv) * ((1 - fu) * a00 + fu * a10) + fv * ((1 - fu) * a01 + fu * a11);
+  };
+  out.width_m = lerp(c00->width_m, c10.width_m, c01.width_m, c11.width_m);
+  out.quality = lerp(c00->quality, c10.quality, c01.quality, c11.quality);
+  out.depth_m = c00->depth_m;
+  return true;
 }
 
 void FingerLabeler::Run(int threads, int stride_option, ViewRecord* view, FingerLabelStats* stats) {
@@ -928,10 +1052,40 @@ void FingerLabeler::Run(int threads, int stride_option, ViewRecord* view, Finger
   Raster<uint8_t> push(w, hgt, 1, 0);
   Raster<float> width(w, hgt, 1, 0.0f), depth(w, hgt, 1, 0.0f), angle(w, hgt, 1, 0.0f);
   const int stride = std::max(1, stride_option);
-  CollectPixels(stride);
+  // Every object pixel: the maps are laid out over all of them, whichever are evaluated.
+  CollectPixels();
   if (!pixels_.empty() && !depths_.empty()) {
     BuildHeightMap(threads, stats);
     BuildTasks();
+    refine_step_ = stride > 1 ? 1 : std::max(1, options_.refine_step);
+    slot_of_.assign(static_cast<size_t>(w) * hgt, -1);
+    id_of_.assign(static_cast<size_t>(w) * hgt, 0);
+    on_lattice_.resize(pixels_.size());
+    for (size_t s = 0; s < pixels_.size(); ++s) {
+      const ObjectPixel& px = pixels_[s];
+      slot_of_[static_cast<size_t>(px.v) * w + px.u] = static_cast<int>(s);
+      id_of_[static_cast<size_t>(px.v) * w + px.u] = px.id;
+      on_lattice_[s] = px.u % refine_step_ == 0 && px.v % refine_step_ == 0;
+    }
+    cells_x_ = (w + refine_step_ - 1) / refine_step_;
+    cells_y_ = (hgt + refine_step_ - 1) / refine_step_;
+    task_of_.assign(pixels_.size() * kNumAngleBins, -1);
+    for (size_t t = 0; t < tasks_.size(); ++t) {
+      for (const PixelTask& item : tasks_[t].items) {
+        task_of_[static_cast<size_t>(item.slot) * kNumAngleBins + item.bin] = static_cast<int>(t);
+      }
+    }
+    auto evaluated = [&](int s) {
+      return stride == 1 || (pixels_[s].u % stride == 0 && pixels_[s].v % stride == 0);
+    };
+    if (stride > 1) {  // only the stride's lattice (the others copy their block below)
+      for (AngleTask& task : tasks_) {
+        task.items.erase(
+            std::remove_if(task.items.begin(), task.items.end(),
+                           [&](const PixelTask& item) { return !evaluated(item.slot); }),
+            task.items.end());
+      }
+    }
     // Reused view after view by the calling thread (tens of MB: fresh ones cost their page
     // faults every view); a reference, so the workers below write into this thread's one.
     thread_local std::vector<BinResult> results_buffer;
@@ -949,28 +1103,30 @@ void FingerLabeler::Run(int threads, int stride_option, ViewRecord* view, Finger
           Rotate(tasks[t], push, &maps);
           ws->rotate_filter_ms += MsSince(r0);
           const auto e0 = Clock::now();
-          Evaluate(tasks[t], push, maps, &results, ws);
+          Evaluate(static_cast<int>(t), tasks[t], push, maps, &results, ws);
           ws->evaluate_ms += MsSince(e0);
         }
       });
     };
     run_tasks(tasks_, false);
     // Push candidates: only pixels without any success, once more with the walls removed.
-    std::vector<bool> failed(pixels_.size(), true);
+    push_tried_.assign(pixels_.size(), 1);
     for (size_t s = 0; s < pixels_.size(); ++s) {
       for (int k = 0; k < kNumAngleBins; ++k) {
-        if (results[s * kNumAngleBins + k].quality >= 0.0f) failed[s] = false;
+        if (results[s * kNumAngleBins + k].quality >= 0.0f) push_tried_[s] = 0;
       }
     }
     for (AngleTask& task : tasks_) {
-      task.items.erase(std::remove_if(task.items.begin(), task.items.end(),
-                                      [&](const PixelTask& item) { return !failed[item.slot]; }),
-                       task.items.end());
+      task.items.erase(
+          std::remove_if(task.items.begin(), task.items.end(),
+                         [&](const PixelTask& item) { return !push_tried_[item.slot]; }),
+          task.items.end());
     }
     run_tasks(tasks_, true);
     if (stats != nullptr) {
       for (const FingerLabelStats& s : worker_stats) {
         stats->candidates += s.candidates;
+        stats->lattice_copies += s.lattice_copies;
         stats->clearance_passed += s.clearance_passed;
         stats->exact_checks += s.exact_checks;
         stats->exact_rays += s.exact_rays;
@@ -984,6 +1140,7 @@ void FingerLabeler::Run(int threads, int stride_option, ViewRecord* view, Finger
       }
     }
     for (size_t s = 0; s < pixels_.size(); ++s) {
+      if (!evaluated(static_cast<int>(s))) continue;
       const ObjectPixel& px = pixels_[s];
       uint16_t bits = 0;
       int best = -1;

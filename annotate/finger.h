@@ -44,6 +44,14 @@
 // World-down approach with a tilted camera: c_k differs between pixels; the rotated grids
 // are then built every world_down_angle_step_deg and each (p, k) uses the nearest one.
 //
+// Refinement (FingerLabelOptions::refine_step, default 2): each angle's task evaluates the
+// pixels of a lattice of that step first; every other (pixel, bin) copies its lattice cell's
+// verdict (success and tip depth, or push; width and quality bilinear over the corners) when
+// the cell's four corners see the same object and they and the lattice points of the eight
+// neighbouring cells that see it agree in that bin, and is evaluated otherwise. The maps and
+// rotated grids are laid out over every object pixel of the view, whichever are evaluated, so
+// an evaluated pixel's verdict is that of refine_step 1 exactly (and a stride's corners too).
+//
 // Push (labels/finger_push = 1): an object pixel with no successful angle where some angle
 // succeeds once bin-wall cells (bin hits above its inner floor) are removed from the
 // clearance test (a) and from the closing scan (b): the paper's push-toward-the-centre case.
@@ -73,6 +81,7 @@ class SweepIndex;
 struct FingerLabelStats {
   int64_t height_map_rays = 0;
   int64_t candidates = 0;        // (pixel, angle) pairs evaluated
+  int64_t lattice_copies = 0;    // (pixel, angle) pairs copied from an agreeing lattice cell
   int64_t clearance_passed = 0;  // (pixel, angle, depth) triples passing (a)
   int64_t exact_checks = 0;      // cache misses: exact ray checks run
   int64_t exact_rays = 0;

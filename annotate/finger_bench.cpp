@@ -121,11 +121,13 @@ int Run(int argc, char** argv) {
   int threads = 2, repeats = 5, objects = 20;
   double cell_m = FingerLabelOptions().cell_m;
   double level_quantum_m = FingerLabelOptions().level_quantum_m;
+  int refine_step = FingerLabelOptions().refine_step;
   app.add_option("--threads", threads, "worker threads (default 2)");
   app.add_option("--repeats", repeats, "timed runs per case (median reported)");
   app.add_option("--objects", objects, "objects in the scene");
   app.add_option("--cell-m", cell_m, "height-map cell (m)");
   app.add_option("--level-quantum-m", level_quantum_m, "tip level quantum (m)");
+  app.add_option("--refine-step", refine_step, "lattice step of the refinement (1 = exact)");
   std::string preview_out;
   app.add_option("--preview-out", preview_out, "write a PPM of the first case's labels");
   std::vector<std::string> mesh_paths;
@@ -145,6 +147,7 @@ int Run(int argc, char** argv) {
   FingerLabelOptions finger_options;
   finger_options.cell_m = cell_m;
   finger_options.level_quantum_m = level_quantum_m;
+  finger_options.refine_step = refine_step;
 
   struct Case {
     const char* name;
@@ -218,10 +221,11 @@ int Run(int argc, char** argv) {
         stats.height_map_ms, static_cast<long long>(stats.height_map_rays), stats.rotate_filter_ms,
         stats.evaluate_ms);
     std::printf(
-        "  candidates %lld, clearance passed %lld, exact checks %lld (%lld rays), "
-        "cache hits %lld; exact sweeps: clearance %lld, closing %lld; push pass: %lld of %lld "
-        "with no wall under the reach\n",
-        static_cast<long long>(stats.candidates), static_cast<long long>(stats.clearance_passed),
+        "  candidates %lld evaluated, %lld copied from the lattice (refine_step %d); clearance "
+        "passed %lld, exact checks %lld (%lld rays), cache hits %lld; exact sweeps: clearance "
+        "%lld, closing %lld; push pass: %lld of %lld with no wall under the reach\n",
+        static_cast<long long>(stats.candidates), static_cast<long long>(stats.lattice_copies),
+        finger_options.refine_step, static_cast<long long>(stats.clearance_passed),
         static_cast<long long>(stats.exact_checks), static_cast<long long>(stats.exact_rays),
         static_cast<long long>(stats.cache_hits), static_cast<long long>(stats.clearance_sweeps),
         static_cast<long long>(stats.closing_sweeps), static_cast<long long>(stats.push_no_wall),

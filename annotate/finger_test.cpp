@@ -50,11 +50,14 @@ struct Labelled {
   SurfaceMap surface;
 };
 
+// `refine_step` -1: the default (annotate_options.h); 1: every pixel exactly.
 Labelled Label(const SceneGeometry& geometry, ViewRecord view, int threads = 2,
                ApproachReference approach = ApproachReference::kCameraAxis,
-               const GripperModel& gripper = GripperModel()) {
+               const GripperModel& gripper = GripperModel(), int refine_step = -1, int stride = 1) {
   AnnotateOptions options;
   options.approach = approach;
+  options.stride = stride;
+  if (refine_step > 0) options.finger_label.refine_step = refine_step;
   Labelled out;
   out.surface = CastPrimary(geometry, view.intrinsics, view.world_from_cam, approach, threads);
   LabelFinger(geometry, gripper, options, out.surface, threads, &view);
@@ -357,7 +360,9 @@ TEST(FingerGolden, SmallSceneMatchesTheGoldenFile) {
       std::string(root != nullptr ? root : ".") + "/tests/golden/finger_small_scene.txt";
   TestScene scene;
   BuildSmallScene(&scene);
-  const Labelled l = Label(scene.Build(), SmallSceneView());
+  // The exact labels (every pixel evaluated); the refinement's own test is below.
+  const Labelled l =
+      Label(scene.Build(), SmallSceneView(), 2, ApproachReference::kCameraAxis, GripperModel(), 1);
   const std::string text = DescribeLabels(l);
   if (std::getenv("BINGRASP_REGEN_GOLDEN") != nullptr) {
     std::ofstream(path) << text;
@@ -393,6 +398,66 @@ TEST(FingerGolden, SmallSceneMatchesTheGoldenFile) {
   EXPECT_GT(success, 0);
   EXPECT_GT(failure, 0);
   EXPECT_GT(push, 0);
+}
+
+// The refinement (refine_step 2, the default) evaluates the even pixels first and copies
+// every other pixel from its 2 x 2 cell where the cell and its neighbours agree in each bin.
+// The grids are laid out over all object pixels whichever are evaluated, so an evaluated
+// pixel's labels are exactly those of a full evaluation: the lattice pixels, and the corners of
+// a stride-2 run, match refine_step 1 bit for bit. Copied pixels may differ only where a
+// verdict changes between lattice pixels that all agree: rare, and the width stays within the
+// corners' (interpolated).
+// Golden change: the push pass used to lay its rotated grids over the failed pixels alone,
+// so a pixel's push verdict moved with the set of pixels that failed. Since it takes the
+// first pass's grids, 7 push pixels of tests/golden/finger_small_scene.txt changed, all on the
+// rim of a push region: (106, 57) became push; (109, 72), (112, 73), (110, 74), (114, 74),
+// (115, 74) and (117, 76) did not stay push. No angle bit, width or depth changed.
+TEST(FingerLabels, RefinementAndStrideKeepTheExactLabelsOfEvaluatedPixels) {
+  TestScene scene;
+  BuildSmallScene(&scene);
+  const SceneGeometry& geometry = scene.Build();
+  const auto axis = ApproachReference::kCameraAxis;
+  const Labelled exact = Label(geometry, SmallSceneView(), 2, axis, GripperModel(), 1);
+  const Labelled refined = Label(geometry, SmallSceneView(), 2, axis, GripperModel(), 2);
+  const Labelled strided = Label(geometry, SmallSceneView(), 2, axis, GripperModel(), 1, 2);
+  const auto& ea = exact.view.labels_u16.at("finger_angles");
+  const auto& ep = exact.view.labels_u8.at("finger_push");
+  const auto& ew = exact.view.scores.at("finger_width");
+  const auto& label = exact.view.labels_u8.at("finger");
+  int objects = 0, lattice = 0, copied_differ = 0, successes = 0;
+  for (int v = 0; v < ea.height; ++v) {
+    for (int u = 0; u < ea.width; ++u) {
+      if (label.at(u, v) != kLabelSuccess && label.at(u, v) != kLabelFailure) continue;
+      ++objects;
+      successes += label.at(u, v) == kLabelSuccess;
+      const auto& l = u % 2 == 0 && v % 2 == 0 ? strided : refined;
+      const bool same = l.view.labels_u16.at("finger_angles").at(u, v) == ea.at(u, v) &&
+                        l.view.labels_u8.at("finger_push").at(u, v) == ep.at(u, v);
+      if (u % 2 == 0 && v % 2 == 0) {
+        ++lattice;
+        for (const Labelled* r : {&refined, &strided}) {
+          EXPECT_EQ(r->view.labels_u16.at("finger_angles").at(u, v), ea.at(u, v)) << u << " " << v;
+          EXPECT_EQ(r->view.labels_u8.at("finger_push").at(u, v), ep.at(u, v)) << u << " " << v;
+          EXPECT_EQ(r->view.scores.at("finger_width").at(u, v), ew.at(u, v)) << u << " " << v;
+          EXPECT_EQ(r->view.scores.at("finger_depth").at(u, v),
+                    exact.view.scores.at("finger_depth").at(u, v));
+        }
+        continue;
+      }
+      if (!same) {
+        ++copied_differ;
+        continue;
+      }
+      if (ea.at(u, v) != 0 && refined.view.scores.at("finger_angle").at(u, v) ==
+                                  exact.view.scores.at("finger_angle").at(u, v)) {
+        EXPECT_NEAR(refined.view.scores.at("finger_width").at(u, v), ew.at(u, v), 0.002)
+            << u << " " << v;
+      }
+    }
+  }
+  ASSERT_GT(lattice, 200);
+  ASSERT_GT(successes, 100);
+  EXPECT_LE(copied_differ, objects / 500) << "of " << objects << " object pixels";
 }
 
 // Push means "succeeds once the bin's wall cells are removed", so it can only be set where
