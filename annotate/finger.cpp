@@ -308,15 +308,17 @@ class FingerLabeler {
   // One task's items into `results`. refine_step > 1: the items of lattice pixels first, then
   // each other item copies its lattice cell's verdict where the cell and its neighbours agree
   // (CopyFromLattice), or is evaluated.
-  void Evaluate(int task_index, const AngleTask& task, bool push, const RotatedMaps& r,
+  void Evaluate(const AngleTask& task, bool push, const RotatedMaps& r,
                 std::vector<BinResult>* results, FingerLabelStats* stats) const;
   struct EvaluateScratch;
   void EvaluateItem(const PixelTask& item, double phi, bool push, const RotatedMaps& r,
                     EvaluateScratch* scratch, std::vector<BinResult>* results,
                     FingerLabelStats* stats) const;
-  // `cell_agrees`: by (lattice cell, bin), -1 undecided, else whether the cell agrees.
-  bool CopyFromLattice(const PixelTask& item, int task_index, bool push, int step,
-                       std::vector<int8_t>* cell_agrees, std::vector<BinResult>* results) const;
+  // `codes`: the task's lattice verdicts by lattice cell (Evaluate); `cell_agrees`: by
+  // (lattice cell, bin), -1 undecided, else whether the cell agrees.
+  bool CopyFromLattice(const PixelTask& item, bool push, int step,
+                       const std::vector<uint32_t>& codes, std::vector<int8_t>* cell_agrees,
+                       std::vector<BinResult>* results) const;
   // `target_hits_only`: each ray's first target hit counts, whatever it passes on the way (an
   // exact sweep then decides about the other surfaces).
   ExactResult ExactCheck(const RotatedMaps& r, double Y, int xl, int xr, double level, double top_l,
@@ -361,8 +363,6 @@ class FingerLabeler {
   std::vector<uint16_t> id_of_;      // by pixel: the object's instance id, 0 = none
   std::vector<uint8_t> on_lattice_;  // by slot: evaluated first (refine_step_ > 1)
   int cells_x_ = 0, cells_y_ = 0;    // lattice cells across and down the image
-  std::vector<int> task_of_;         // by slot * kNumAngleBins + bin: the task holding it
-  std::vector<uint8_t> push_tried_;  // by slot: a push candidate (no first-pass success)
   int refine_step_ = 1;
   HeightMap map_;
   std::vector<AngleTask> tasks_;
@@ -796,7 +796,7 @@ struct FingerLabeler::EvaluateScratch {
   SweepHint descend_hint, closing_hint;
 };
 
-void FingerLabeler::Evaluate(int task_index, const AngleTask& task, bool push, const RotatedMaps& r,
+void FingerLabeler::Evaluate(const AngleTask& task, bool push, const RotatedMaps& r,
                              std::vector<BinResult>* results, FingerLabelStats* stats) const {
   EvaluateScratch scratch;
   scratch.cache.reserve(4096);
@@ -807,12 +807,32 @@ void FingerLabeler::Evaluate(int task_index, const AngleTask& task, bool push, c
     }
   }
   if (step == 1) return;
+  // The lattice's verdicts of this task, by lattice cell: (id, bin + 1, verdict), 0 = none.
+  thread_local std::vector<uint32_t> codes;
+  codes.assign(static_cast<size_t>(cells_x_) * cells_y_, 0);
+  for (const PixelTask& item : task.items) {
+    if (!on_lattice_[item.slot]) continue;
+    const ObjectPixel& px = pixels_[item.slot];
+    const BinResult& br = (*results)[static_cast<size_t>(item.slot) * kNumAngleBins + item.bin];
+    uint32_t verdict = 1;  // failure (first pass) or no push (push pass)
+    if (push) {
+      verdict += br.push ? 1 : 0;
+    } else if (br.quality >= 0.0f) {
+      verdict = 2;
+      while (verdict - 2 < depths_.size() &&
+             static_cast<float>(depths_[verdict - 2]) != br.depth_m) {
+        ++verdict;
+      }
+    }
+    codes[static_cast<size_t>(px.v / step) * cells_x_ + px.u / step] =
+        (static_cast<uint32_t>(px.id) << 16) | (static_cast<uint32_t>(item.bin + 1) << 8) | verdict;
+  }
   // Each lattice cell's agreement per bin, decided once for the pixels inside it.
   thread_local std::vector<int8_t> cell_agrees;
   cell_agrees.assign(static_cast<size_t>(cells_x_) * cells_y_ * kNumAngleBins, -1);
   for (const PixelTask& item : task.items) {
     if (on_lattice_[item.slot]) continue;
-    if (CopyFromLattice(item, task_index, push, step, &cell_agrees, results)) {
+    if (CopyFromLattice(item, push, step, codes, &cell_agrees, results)) {
       if (stats != nullptr) stats->lattice_copies += 1;
       continue;
     }
@@ -978,7 +998,8 @@ void FingerLabeler::EvaluateItem(const PixelTask& item, double phi, bool push, c
   }
 }
 
-bool FingerLabeler::CopyFromLattice(const PixelTask& item, int task_index, bool push, int step,
+bool FingerLabeler::CopyFromLattice(const PixelTask& item, bool push, int step,
+                                    const std::vector<uint32_t>& codes,
                                     std::vector<int8_t>* cell_agrees,
                                     std::vector<BinResult>* results) const {
   const int w = surface_.width, h = surface_.height;
@@ -986,54 +1007,49 @@ bool FingerLabeler::CopyFromLattice(const PixelTask& item, int task_index, bool 
   const int u0 = px.u - px.u % step, v0 = px.v - px.v % step, u1 = u0 + step, v1 = v0 + step;
   if (u1 >= w || v1 >= h) return false;
   const int k = item.bin;
-  auto slot_at = [&](int u, int v) { return slot_of_[static_cast<size_t>(v) * w + u]; };
-  auto id_at = [&](int u, int v) { return id_of_[static_cast<size_t>(v) * w + u]; };
-  // The bin's result at a lattice pixel, when this task evaluated it (in the push pass:
-  // when that pixel was a push candidate too); else null.
-  auto lattice = [&](int c) -> const BinResult* {
-    if (task_of_[static_cast<size_t>(c) * kNumAngleBins + k] != task_index) return nullptr;
-    if (push && !push_tried_[c]) return nullptr;
-    return &(*results)[static_cast<size_t>(c) * kNumAngleBins + k];
-  };
-  if (id_at(u0, v0) != px.id) return false;
-  const BinResult* c00 = lattice(slot_at(u0, v0));
-  if (c00 == nullptr) return false;
-  int8_t& agrees =
-      (*cell_agrees)[(static_cast<size_t>(v0 / step) * cells_x_ + u0 / step) * kNumAngleBins + k];
+  const int cu0 = u0 / step, cv0 = v0 / step;
+  auto code_at = [&](int cu, int cv) { return codes[static_cast<size_t>(cv) * cells_x_ + cu]; };
+  // The corner's verdict, if this task evaluated the same bin there on the same object.
+  const uint32_t code00 = code_at(cu0, cv0);
+  if ((code00 >> 8) != ((static_cast<uint32_t>(px.id) << 8) | static_cast<uint32_t>(k + 1))) {
+    return false;
+  }
+  int8_t& agrees = (*cell_agrees)[(static_cast<size_t>(cv0) * cells_x_ + cu0) * kNumAngleBins + k];
   if (agrees < 0) {
-    auto same_verdict = [&](const BinResult& a, const BinResult& b) {
-      if (push) return a.push == b.push;
-      return (a.quality >= 0.0f) == (b.quality >= 0.0f) &&
-             (a.quality < 0.0f || a.depth_m == b.depth_m);
-    };
     // The four corners must see the object; they and the lattice points of the eight
-    // neighbouring cells that see it must agree: a verdict boundary one lattice step away can
-    // reach into this cell between its corners.
+    // neighbouring cells that see it must agree (a lattice point of the object that this task
+    // did not evaluate, or not in this bin, does not): a verdict boundary one lattice step
+    // away can reach into this cell between its corners.
     agrees = 1;
     for (int j = -1; j <= 2 && agrees; ++j) {
       for (int i = -1; i <= 2 && agrees; ++i) {
-        const int cu = u0 + i * step, cv = v0 + j * step;
-        if (cu < 0 || cv < 0 || cu >= w || cv >= h) continue;
+        const int cu = cu0 + i, cv = cv0 + j;
+        if (cu < 0 || cv < 0 || cu * step >= w || cv * step >= h) continue;
         const bool corner = i >= 0 && i <= 1 && j >= 0 && j <= 1;
-        if (id_at(cu, cv) != px.id) {
+        if (id_of_[static_cast<size_t>(cv * step) * w + cu * step] != px.id) {
           if (corner) agrees = 0;
           continue;
         }
-        const BinResult* r = lattice(slot_at(cu, cv));
-        if (r == nullptr || !same_verdict(*r, *c00)) agrees = 0;
+        if (code_at(cu, cv) != code00) agrees = 0;
       }
     }
   }
   if (!agrees) return false;
+  auto lattice = [&](int u, int v) -> const BinResult& {
+    return (
+        *results)[static_cast<size_t>(slot_of_[static_cast<size_t>(v) * w + u]) * kNumAngleBins +
+                  k];
+  };
+  const BinResult* c00 = &lattice(u0, v0);
   BinResult& out = (*results)[static_cast<size_t>(item.slot) * kNumAngleBins + k];
   if (push) {
     out.push = c00->push;
     return true;
   }
   if (c00->quality < 0.0f) return true;  // a failure, as the result starts
-  const BinResult& c10 = *lattice(slot_at(u1, v0));
-  const BinResult& c01 = *lattice(slot_at(u0, v1));
-  const BinResult& c11 = *lattice(slot_at(u1, v1));
+  const BinResult& c10 = lattice(u1, v0);
+  const BinResult& c01 = lattice(u0, v1);
+  const BinResult& c11 = lattice(u1, v1);
   const float fu = static_cast<float>(px.u - u0) / step, fv = static_cast<float>(px.v - v0) / step;
   auto lerp = [&](float a00, float a10, float a01, float a11) {
     return (1 - fv) * ((1 - fu) * a00 + fu * a10) + fv * ((1 - fu) * a01 + fu * a11);
@@ -1069,12 +1085,6 @@ void FingerLabeler::Run(int threads, int stride_option, ViewRecord* view, Finger
     }
     cells_x_ = (w + refine_step_ - 1) / refine_step_;
     cells_y_ = (hgt + refine_step_ - 1) / refine_step_;
-    task_of_.assign(pixels_.size() * kNumAngleBins, -1);
-    for (size_t t = 0; t < tasks_.size(); ++t) {
-      for (const PixelTask& item : tasks_[t].items) {
-        task_of_[static_cast<size_t>(item.slot) * kNumAngleBins + item.bin] = static_cast<int>(t);
-      }
-    }
     auto evaluated = [&](int s) {
       return stride == 1 || (pixels_[s].u % stride == 0 && pixels_[s].v % stride == 0);
     };
@@ -1103,24 +1113,23 @@ void FingerLabeler::Run(int threads, int stride_option, ViewRecord* view, Finger
           Rotate(tasks[t], push, &maps);
           ws->rotate_filter_ms += MsSince(r0);
           const auto e0 = Clock::now();
-          Evaluate(static_cast<int>(t), tasks[t], push, maps, &results, ws);
+          Evaluate(tasks[t], push, maps, &results, ws);
           ws->evaluate_ms += MsSince(e0);
         }
       });
     };
     run_tasks(tasks_, false);
     // Push candidates: only pixels without any success, once more with the walls removed.
-    push_tried_.assign(pixels_.size(), 1);
+    std::vector<bool> failed(pixels_.size(), true);
     for (size_t s = 0; s < pixels_.size(); ++s) {
       for (int k = 0; k < kNumAngleBins; ++k) {
-        if (results[s * kNumAngleBins + k].quality >= 0.0f) push_tried_[s] = 0;
+        if (results[s * kNumAngleBins + k].quality >= 0.0f) failed[s] = false;
       }
     }
     for (AngleTask& task : tasks_) {
-      task.items.erase(
-          std::remove_if(task.items.begin(), task.items.end(),
-                         [&](const PixelTask& item) { return !push_tried_[item.slot]; }),
-          task.items.end());
+      task.items.erase(std::remove_if(task.items.begin(), task.items.end(),
+                                      [&](const PixelTask& item) { return !failed[item.slot]; }),
+                       task.items.end());
     }
     run_tasks(tasks_, true);
     if (stats != nullptr) {
