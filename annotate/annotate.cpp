@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <exception>
 #include <memory>
 #include <mutex>
@@ -83,14 +84,22 @@ void IgnoreInvalidDepth(ViewRecord* view) {
 
 void AnnotateView(const SceneGeometry& geometry, const GripperModel& gripper,
                   const AnnotateOptions& options, int threads, ViewRecord* view,
-                  const SweepIndex* sweep_index, PrimaryCast* primary) {
+                  const SweepIndex* sweep_index, PrimaryCast* primary,
+                  std::map<std::string, double>* seconds) {
   options.Check();
+  auto t0 = std::chrono::steady_clock::now();
+  auto lap = [&](const std::string& name) {
+    const auto t1 = std::chrono::steady_clock::now();
+    if (seconds != nullptr) (*seconds)[name] += std::chrono::duration<double>(t1 - t0).count();
+    t0 = t1;
+  };
   const SurfaceMap surface = primary != nullptr
                                  ? SurfaceFromPrimary(std::move(*primary), view->intrinsics,
                                                       view->world_from_cam, options.approach)
                                  : CastPrimary(geometry, view->intrinsics, view->world_from_cam,
                                                options.approach, threads);
   StoreLabelNormals(geometry, options, surface, view);
+  lap("normals");
   LabelContext context;
   context.geometry = &geometry;
   context.gripper = &gripper;
@@ -102,6 +111,7 @@ void AnnotateView(const SceneGeometry& geometry, const GripperModel& gripper,
     const std::unique_ptr<Labeler> labeler = MakeLabeler(name);
     if (!labeler) throw InputError("annotate.labelers: no labeler is named '" + name + "'");
     labeler->Label(context, view);
+    lap(name);
   }
   if (options.invalid_depth == AnnotateOptions::InvalidDepth::kIgnore) IgnoreInvalidDepth(view);
   view->labels_attrs = LabelProvenance(gripper, options);
@@ -109,7 +119,7 @@ void AnnotateView(const SceneGeometry& geometry, const GripperModel& gripper,
 
 void AnnotateScene(const SceneGeometry& geometry, const GripperModel& gripper,
                    const AnnotateOptions& options, int threads, SceneRecord* scene,
-                   std::vector<PrimaryCast>* primaries) {
+                   std::vector<PrimaryCast>* primaries, std::map<std::string, double>* seconds) {
   if (primaries != nullptr && primaries->size() != scene->views.size()) {
     throw WorkError("annotate: " + std::to_string(primaries->size()) + " primary casts for " +
                     std::to_string(scene->views.size()) + " views");
@@ -123,7 +133,7 @@ void AnnotateScene(const SceneGeometry& geometry, const GripperModel& gripper,
   if (shared_sweep && !scene->views.empty()) index = std::make_unique<SweepIndex>(geometry);
   for (size_t k = 0; k < scene->views.size(); ++k) {
     AnnotateView(geometry, gripper, options, threads, &scene->views[k], index.get(),
-                 primaries != nullptr ? &(*primaries)[k] : nullptr);
+                 primaries != nullptr ? &(*primaries)[k] : nullptr, seconds);
   }
 }
 

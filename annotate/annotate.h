@@ -26,9 +26,12 @@ class SweepIndex;
 // every hit pixel, so the stored map is the one behind the labels.
 // `sweep_index`: the scene's (annotate/sweep.h), shared by its views; null builds one.
 // `primary`: the view's render primary hits (moved from; null: cast again, identically).
+// `seconds`: if given, each labeler's wall time is added under its name, and that of the
+// surface map and the label normals under "normals".
 void AnnotateView(const SceneGeometry& geometry, const GripperModel& gripper,
                   const AnnotateOptions& options, int threads, ViewRecord* view,
-                  const SweepIndex* sweep_index = nullptr, PrimaryCast* primary = nullptr);
+                  const SweepIndex* sweep_index = nullptr, PrimaryCast* primary = nullptr,
+                  std::map<std::string, double>* seconds = nullptr);
 // annotate.invalid_depth: ignore on a labelled view: object pixels without sensor depth get
 // suction and finger label 255 (and no mode, angles or push). AnnotateView calls it.
 void IgnoreInvalidDepth(ViewRecord* view);
@@ -36,7 +39,8 @@ void IgnoreInvalidDepth(ViewRecord* view);
 // `primaries`: one per view from RenderView (moved from), or null.
 void AnnotateScene(const SceneGeometry& geometry, const GripperModel& gripper,
                    const AnnotateOptions& options, int threads, SceneRecord* scene,
-                   std::vector<PrimaryCast>* primaries = nullptr);
+                   std::vector<PrimaryCast>* primaries = nullptr,
+                   std::map<std::string, double>* seconds = nullptr);
 
 // The labels/ attributes of a view labelled with `gripper` and `options` (kLabelAttrNames):
 // both as resolved YAML, and the gripper text's sha256.

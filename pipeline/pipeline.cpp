@@ -124,6 +124,7 @@ void StageTimes::Add(const StageTimes& o) {
   render_s += o.render_s;
   noise_s += o.noise_s;
   labels_s += o.labels_s;
+  for (const auto& [name, s] : o.labeler_s) labeler_s[name] += s;
   write_s += o.write_s;
   preview_s += o.preview_s;
 }
@@ -185,7 +186,7 @@ SceneRecord ProcessScene(const GenContext& context, int64_t scene_index, StageTi
     if (context.labels) {
       t0 = NowS();
       AnnotateScene(*geometry, context.labels->gripper, context.labels->options,
-                    context.threads_per_scene, &scene, &primaries);
+                    context.threads_per_scene, &scene, &primaries, &local.labeler_s);
       local.labels_s = NowS() - t0;
     }
   }
@@ -320,17 +321,26 @@ void PrintProfile(const GenContext& context, const StageTimes& times, int thread
                "  geometry   %8.3f  (raycast meshes once, then one scene BVH per scene)\n"
                "  render     %8.3f  (%.1f ms per view)\n"
                "  noise      %8.3f\n"
-               "  labels     %8.3f  (%.1f ms per view)\n"
-               "  write      %8.3f  (HDF5, compression on the workers)\n"
-               "  preview    %8.3f\n"
-               "  total      %8.3f\n",
+               "  labels     %8.3f  (%.1f ms per view",
                threads, times.load_s, context.assets.assets.size(), times.collision_s,
                context.collision.num_decomposed, context.collision.num_from_cache,
                context.collision.cache_dir.c_str(), times.physics_s, simulated_s,
                scenes > 0 ? 1e3 * times.physics_s / scenes : 0.0, times.geometry_s, times.render_s,
                views > 0 ? 1e3 * times.render_s / views : 0.0, times.noise_s, times.labels_s,
-               views > 0 ? 1e3 * times.labels_s / views : 0.0, times.write_s, times.preview_s,
-               wall_s);
+               views > 0 ? 1e3 * times.labels_s / views : 0.0);
+  // Each labeler's share (and the label normals'), ms per view.
+  const char* sep = ": ";
+  for (const auto& [name, s] : times.labeler_s) {
+    if (views == 0) break;
+    std::fprintf(stderr, "%s%s %.1f", sep, name.c_str(), 1e3 * s / static_cast<double>(views));
+    sep = ", ";
+  }
+  std::fprintf(stderr,
+               ")\n"
+               "  write      %8.3f  (HDF5, compression on the workers)\n"
+               "  preview    %8.3f\n"
+               "  total      %8.3f\n",
+               times.write_s, times.preview_s, wall_s);
 }
 
 }  // namespace bingrasp

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -90,8 +91,9 @@ struct StageTimes {
   double render_s = 0.0;     // primary and shadow rays, shading, RGB post-processing
   double noise_s = 0.0;      // sensor faults on depth
   double labels_s = 0.0;     // analytic grasp labels
-  double write_s = 0.0;      // HDF5 scene files (compression included)
-  double preview_s = 0.0;    // preview PNGs
+  std::map<std::string, double> labeler_s;  // labels_s by labeler (and "normals"; AnnotateView)
+  double write_s = 0.0;                     // HDF5 scene files (compression included)
+  double preview_s = 0.0;                   // preview PNGs
   void Add(const StageTimes& o);
 };
 

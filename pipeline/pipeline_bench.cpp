@@ -56,6 +56,9 @@ void PrintStages(const char* label, const StageTimes& t, double views) {
       "write %.1f = %.1f\n",
       label, k * t.physics_s, k * t.geometry_s, k * t.render_s, k * t.noise_s, k * t.labels_s,
       k * t.write_s, k * StageSumS(t));
+  std::printf("    labels by labeler:");
+  for (const auto& [name, s] : t.labeler_s) std::printf(" %s %.1f", name.c_str(), k * s);
+  std::printf(" ms/view\n");
 }
 
 int RunCase(const Case& c, int scenes, int jobs, const fs::path& tmp) {
