@@ -90,8 +90,10 @@ Eigen::Vector3f SurfaceAlbedo(const ShadeContext& c, const SurfaceAppearance& s,
   return s.material_linear[0];
 }
 
-Surface EvalSurface(const ShadeContext& c, const Ray& ray, const RayHit& hit) {
-  Surface s;
+// Writes *out in place: a returned Surface is copied out of a temporary that was just
+// written in pieces, which stalls on store forwarding.
+void EvalSurface(const ShadeContext& c, const Ray& ray, const RayHit& hit, Surface* out) {
+  Surface& s = *out;
   s.p = ray.origin + ray.dir * hit.t;
   s.ng = hit.normal_world;
   s.ns = s.ng;
@@ -138,8 +140,16 @@ Surface EvalSurface(const ShadeContext& c, const Ray& ray, const RayHit& hit) {
     s.albedo = SurfaceAlbedo(c, look, s.p, s.ng);
     s.specular = look.specular;
     s.shininess = look.shininess;
+    s.material = MaterialClass::kOther;
   }
-  return s;
+}
+
+// a . b with Eigen's order for 3-vectors, x + (y + z), on plain floats.
+float Dot3(float ax, float ay, float az, float bx, float by, float bz) {
+  return ax * bx + (ay * by + az * bz);
+}
+float Dot3(const Eigen::Vector3f& a, float bx, float by, float bz) {
+  return Dot3(a.x(), a.y(), a.z(), bx, by, bz);
 }
 
 // Point on light `l` used by a pixel's shadow ray (a disc light is sampled per pixel).
@@ -249,18 +259,19 @@ void RenderView(const SceneGeometry& geometry, const RenderAppearance& appearanc
   out->intrinsics = pose.intrinsics;
   out->intrinsics.distortion = {0, 0, 0, 0, 0};
   out->world_from_cam = pose.world_from_cam;
-  ResetRaster<float>(&out->depth_gt, W, H, 1, 0.0f);
-  ResetRaster<uint16_t>(&out->instance, W, H, 1, 0);
-  ResetRaster<float>(&out->normals, W, H, 3, 0.0f);
-  ResetRaster<uint8_t>(&out->material, W, H, 1, kMaterialNone);
+  // Every pixel of these is written by its block below, misses included.
+  SizeRaster<float>(&out->depth_gt, W, H, 1);
+  SizeRaster<uint16_t>(&out->instance, W, H, 1);
+  SizeRaster<float>(&out->normals, W, H, 3);
+  SizeRaster<uint8_t>(&out->material, W, H, 1);
   if (primary != nullptr) ResetPrimaryCast(W, H, primary);
   // Scratch of the calling thread, reused view after view. (A reference, so the worker
   // lambdas see the caller's buffers, not their own thread's.)
   thread_local ViewBuffers caller_buffers;
   ViewBuffers& buf = caller_buffers;
-  ResetRaster<float>(&buf.linear, W, H, 3, 0.0f);
-  ResetRaster<float>(&buf.depth_behind, W, H, 1, 0.0f);
-  ResetRaster<float>(&buf.albedo, W, H, 1, 1.0f);
+  SizeRaster<float>(&buf.linear, W, H, 3);
+  SizeRaster<float>(&buf.depth_behind, W, H, 1);
+  SizeRaster<float>(&buf.albedo, W, H, 1);
 
   ShadeContext ctx{&geometry, &appearance, &options, {}};
   for (const ObjectGeometry& object : geometry.objects) {
@@ -299,14 +310,24 @@ void RenderView(const SceneGeometry& geometry, const RenderAppearance& appearanc
       const auto [u, v] = pixels[i];
       const RayHit& first = hits[i];
       states[i].to_eye = -rays[i].dir;
-      if (!first.hit()) continue;
+      if (!first.hit()) {
+        out->depth_gt.at(u, v) = 0.0f;
+        out->instance.at(u, v) = 0;
+        out->material.at(u, v) = kMaterialNone;
+        for (int k = 0; k < 3; ++k) out->normals.at(u, v, k) = 0.0f;
+        continue;
+      }
       out->depth_gt.at(u, v) = first.t * dz[i];
       const uint32_t inst = InstanceOf(first, n_objects);
       out->instance.at(u, v) = static_cast<uint16_t>(inst);
-      if (inst) out->material.at(u, v) = static_cast<uint8_t>(geometry.objects[inst - 1].material);
-      surfaces[i] = EvalSurface(ctx, rays[i], first);
-      const Eigen::Vector3f n_cam = cam_from_world_rot * surfaces[i].ns;
-      for (int k = 0; k < 3; ++k) out->normals.at(u, v, k) = n_cam[k];
+      out->material.at(u, v) =
+          inst ? static_cast<uint8_t>(geometry.objects[inst - 1].material) : kMaterialNone;
+      EvalSurface(ctx, rays[i], first, &surfaces[i]);
+      const Eigen::Vector3f& ns = surfaces[i].ns;
+      const Eigen::Matrix3f& r = cam_from_world_rot;
+      for (int k = 0; k < 3; ++k) {  // r * ns, in Eigen's order
+        out->normals.at(u, v, k) = r(k, 0) * ns.x() + (r(k, 1) * ns.y() + r(k, 2) * ns.z());
+      }
       active.push_back(static_cast<int>(i));
     }
     // Glass: add its reflection and highlights, tint what lies behind, and continue the
@@ -357,7 +378,7 @@ void RenderView(const SceneGeometry& geometry, const RenderAppearance& appearanc
           continue;
         }
         hits[i] = next_hits[k];
-        surfaces[i] = EvalSurface(ctx, next_rays[k], next_hits[k]);
+        EvalSurface(ctx, next_rays[k], next_hits[k], &surfaces[i]);
         active.push_back(i);
       }
     }
@@ -379,57 +400,75 @@ void RenderView(const SceneGeometry& geometry, const RenderAppearance& appearanc
       geometry.raycast.IntersectMany(next_rays, &next_hits);
       for (size_t k = 0; k < next_rays.size(); ++k) {
         const RayHit& rh = next_hits[k];
-        states[next_owner[k]].reflected =
-            rh.hit() ? UnshadowedDiffuse(appearance, EvalSurface(ctx, next_rays[k], rh)) : env;
+        if (!rh.hit()) {
+          states[next_owner[k]].reflected = env;
+          continue;
+        }
+        Surface seen;
+        EvalSurface(ctx, next_rays[k], rh, &seen);
+        states[next_owner[k]].reflected = UnshadowedDiffuse(appearance, seen);
       }
     }
     const auto t1 = Clock::now();
-    // Direct light with shadows, one light at a time in packets.
+    // Direct light with shadows, one light at a time in packets. Plain floats in Eigen's
+    // order (Dot3): these two loops run per pixel, and Eigen's 3-vectors compiled here to
+    // partial SIMD copies that stall on store forwarding.
     direct.assign(n, Eigen::Vector3f::Zero());
     for (int li = 0; li < n_lights; ++li) {
       const RenderLight& light = appearance.lights[li];
-      shadow_rays.clear();
-      shadow_owner.clear();
+      const Eigen::Vector3f& centre = light.position_m;
+      const bool area = light.radius_m > 0;
+      shadow_rays.resize(n);
+      shadow_owner.resize(n);
+      size_t n_shadow = 0;
       for (size_t i = 0; i < n; ++i) {
-        const PixelState& st = states[i];
-        if (!st.has_final) continue;
+        if (!states[i].has_final) continue;
         const Surface& s = surfaces[i];
-        const auto [u, v] = pixels[i];
-        const Eigen::Vector3f target =
-            LightPoint(light, HashKey(view_key, static_cast<int64_t>(v) * W + u, li));
-        Eigen::Vector3f L = target - s.p;
-        const float dist = L.norm();
-        L /= dist;
-        if (s.ns.dot(L) <= 0 || s.ng.dot(L) <= 0) continue;
-        Ray r;
+        float lx = centre.x(), ly = centre.y(), lz = centre.z();
+        if (area) {
+          const auto [u, v] = pixels[i];
+          const Eigen::Vector3f target =
+              LightPoint(light, HashKey(view_key, static_cast<int64_t>(v) * W + u, li));
+          lx = target.x(), ly = target.y(), lz = target.z();
+        }
+        lx -= s.p.x(), ly -= s.p.y(), lz -= s.p.z();
+        const float dist = std::sqrt(Dot3(lx, ly, lz, lx, ly, lz));
+        lx /= dist, ly /= dist, lz /= dist;
+        if (Dot3(s.ns, lx, ly, lz) <= 0 || Dot3(s.ng, lx, ly, lz) <= 0) continue;
+        Ray& r = shadow_rays[n_shadow];
         r.origin = s.p + s.ng * kSurfaceOffsetM;
-        r.dir = L;
+        r.dir = {lx, ly, lz};
         r.tmin = 0.0f;
         r.tmax = dist - 2 * kSurfaceOffsetM;
-        shadow_rays.push_back(r);
-        shadow_owner.push_back(static_cast<int>(i));
+        shadow_owner[n_shadow++] = static_cast<int>(i);
       }
+      shadow_rays.resize(n_shadow);
       geometry.raycast.OccludedMany(shadow_rays, &occluded);
-      for (size_t k = 0; k < shadow_rays.size(); ++k) {
+      for (size_t k = 0; k < n_shadow; ++k) {
         if (occluded[k]) continue;
         const int i = shadow_owner[k];
-        const PixelState& st = states[i];
         const Surface& s = surfaces[i];
-        const Eigen::Vector3f L = light.position_m - s.p;
-        const float d2 = L.squaredNorm();
-        const Eigen::Vector3f l = shadow_rays[k].dir;
-        const float ndl = s.ns.dot(l);
+        // Falloff with the distance to the light's centre, as for an unshadowed surface.
+        const float tx = centre.x() - s.p.x(), ty = centre.y() - s.p.y(), tz = centre.z() - s.p.z();
+        const float d2 = Dot3(tx, ty, tz, tx, ty, tz);
+        const Eigen::Vector3f& l = shadow_rays[k].dir;
+        const float ndl = Dot3(s.ns, l.x(), l.y(), l.z());
         const bool metal = s.material == MaterialClass::kMetallic;
-        const Eigen::Vector3f diffuse = s.albedo * (metal ? 0.15f * ndl : ndl);
-        const float spec = Highlight(s, l, st.to_eye) * ndl;
-        const Eigen::Vector3f spec_colour =
-            metal ? Eigen::Vector3f(s.albedo * spec) : Eigen::Vector3f::Constant(spec);
-        direct[i] += light.radiance_rgb.cwiseProduct(diffuse + spec_colour) / d2;
+        const float kd = metal ? 0.15f * ndl : ndl;
+        const float spec = Highlight(s, l, states[i].to_eye) * ndl;
+        for (int c = 0; c < 3; ++c) {
+          const float spec_c = metal ? s.albedo[c] * spec : spec;
+          direct[i][c] += light.radiance_rgb[c] * (s.albedo[c] * kd + spec_c) / d2;
+        }
       }
     }
     for (size_t i = 0; i < n; ++i) {
       const PixelState& st = states[i];
       const auto [u, v] = pixels[i];
+      if (!st.has_final) {  // no last surface: nothing for the sensor there
+        buf.depth_behind.at(u, v) = 0.0f;
+        buf.albedo.at(u, v) = 1.0f;
+      }
       Eigen::Vector3f c;
       if (!st.has_final && !hits[i].hit()) {
         c = appearance.background_rgb;
@@ -470,7 +509,7 @@ void RenderView(const SceneGeometry& geometry, const RenderAppearance& appearanc
     for (float& k : kernel) k /= sum;
     thread_local Raster<float> caller_tmp;
     Raster<float>& tmp = caller_tmp;
-    ResetRaster<float>(&tmp, W, H, 3, 0.0f);
+    SizeRaster<float>(&tmp, W, H, 3);  // the row pass writes all of it
     const int row = 3 * W;
     // Rows: pad each with its edge pixels, then a contiguous (vectorisable) weighted sum.
     ParallelFor(bands, threads, [&](int b) {
@@ -502,7 +541,7 @@ void RenderView(const SceneGeometry& geometry, const RenderAppearance& appearanc
       }
     });
   }
-  ResetRaster<uint8_t>(&out->rgb, W, H, 3, 0);
+  SizeRaster<uint8_t>(&out->rgb, W, H, 3);  // every byte written below
   const float noise_255 = static_cast<float>(noise_sigma * 255.0);
   const uint8_t* to_srgb = LinearToSrgbTable();
   const float scale = exposure * 4096.0f;

@@ -23,6 +23,16 @@ void ResetRaster(Raster<T>* r, int w, int h, int c, T fill) {
   r->data.assign(static_cast<size_t>(w) * h * c, fill);
 }
 
+// Gives *r the size w x h x c without clearing it, for a raster whose every element the
+// caller writes (a fill would be a serial pass over megabytes for nothing).
+template <typename T>
+void SizeRaster(Raster<T>* r, int w, int h, int c) {
+  r->width = w;
+  r->height = h;
+  r->channels = c;
+  r->data.resize(static_cast<size_t>(w) * h * c);
+}
+
 // Hash of an integer lattice point: one mix per point (value noise evaluates 4 or 8).
 inline float LatticeValue(uint64_t key, int64_t x, int64_t y, int64_t z = 0) {
   const uint64_t h = key ^ (static_cast<uint64_t>(x) * 0x9E3779B97F4A7C15ull) ^

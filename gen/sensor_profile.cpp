@@ -81,7 +81,7 @@ const Raster<float>& SeenDepth(const SensorFrame& frame, double hole_prob) {
   };
   thread_local Raster<float> caller_seen;  // reused view after view; a reference, so the
   Raster<float>& seen = caller_seen;       // workers use the caller's, not their own
-  ResetRaster<float>(&seen, W, H, 1, 0.0f);
+  SizeRaster<float>(&seen, W, H, 1);       // every pixel written below
   ParallelFor(SensorBands(H), frame.threads, [&](int b) {
     for (int v = b * kSensorBandRows; v < std::min(H, (b + 1) * kSensorBandRows); ++v) {
       for (int u = 0; u < W; ++u) {

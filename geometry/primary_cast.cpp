@@ -21,6 +21,10 @@ PinholeRays::PinholeRays(const CameraIntrinsics& k, const Eigen::Matrix4d& world
   cy = static_cast<float>(k.cy());
   width = k.width;
   height = k.height;
+  x_of_u.resize(std::max(0, width));
+  y_of_v.resize(std::max(0, height));
+  for (int u = 0; u < width; ++u) x_of_u[u] = (u - cx) / fx;
+  for (int v = 0; v < height; ++v) y_of_v[v] = (v - cy) / fy;
 }
 
 std::vector<PixelBlock> MakePixelBlocks(int width, int height) {

@@ -5,6 +5,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -19,13 +21,20 @@ struct PinholeRays {
   Eigen::Vector3f eye;
   float fx, fy, cx, cy;
   int width, height;
+  std::vector<float> x_of_u, y_of_v;  // (u - cx) / fx per column, (v - cy) / fy per row
   PinholeRays(const CameraIntrinsics& intrinsics, const Eigen::Matrix4d& world_from_cam);
   // The pixel centre's ray (world) and the camera-z of its unit direction (z-depth = t dz).
+  // In plain floats with Eigen's order of operations (norm and product sum x + (y + z)):
+  // the same bits as the Eigen expressions, without their partial SIMD copies.
   void PixelRay(int u, int v, Ray* ray, float* dz) const {
-    const Eigen::Vector3f d_cam((u - cx) / fx, (v - cy) / fy, 1.0f);
-    const float inv = 1.0f / d_cam.norm();
+    const float x = x_of_u[u], y = y_of_v[v];
+    const float inv = 1.0f / std::sqrt(x * x + (y * y + 1.0f));
+    const float xn = x * inv, yn = y * inv;
+    const Eigen::Matrix3f& r = world_from_cam_rot;
     ray->origin = eye;
-    ray->dir = world_from_cam_rot * (d_cam * inv);
+    ray->dir = {r(0, 0) * xn + (r(0, 1) * yn + r(0, 2) * inv),
+                r(1, 0) * xn + (r(1, 1) * yn + r(1, 2) * inv),
+                r(2, 0) * xn + (r(2, 1) * yn + r(2, 2) * inv)};
     ray->tmin = 0.0f;
     ray->tmax = std::numeric_limits<float>::infinity();
     *dz = inv;
