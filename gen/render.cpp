@@ -306,27 +306,39 @@ void RenderView(const SceneGeometry& geometry, const RenderAppearance& appearanc
     states.assign(n, PixelState());
     surfaces.resize(n);
     active.clear();
+    // Local pointers: a byte store (material) may alias anything, so members and captures
+    // would be loaded again after each one.
+    float* depth_gt = out->depth_gt.data.data();
+    uint16_t* instance = out->instance.data.data();
+    uint8_t* material = out->material.data.data();
+    float* normals = out->normals.data.data();
+    const std::pair<int, int>* pixel = pixels.data();
+    const RayHit* hit = hits.data();
+    const Ray* ray = rays.data();
+    const float* ray_dz = dz.data();
+    PixelState* state = states.data();
+    Surface* surface = surfaces.data();
+    const Eigen::Matrix3f& r = cam_from_world_rot;
     for (size_t i = 0; i < n; ++i) {
-      const auto [u, v] = pixels[i];
-      const RayHit& first = hits[i];
-      states[i].to_eye = -rays[i].dir;
+      const size_t at = static_cast<size_t>(pixel[i].second) * W + pixel[i].first;
+      const RayHit& first = hit[i];
+      state[i].to_eye = -ray[i].dir;
       if (!first.hit()) {
-        out->depth_gt.at(u, v) = 0.0f;
-        out->instance.at(u, v) = 0;
-        out->material.at(u, v) = kMaterialNone;
-        for (int k = 0; k < 3; ++k) out->normals.at(u, v, k) = 0.0f;
+        depth_gt[at] = 0.0f;
+        instance[at] = 0;
+        material[at] = kMaterialNone;
+        for (int k = 0; k < 3; ++k) normals[3 * at + k] = 0.0f;
         continue;
       }
-      out->depth_gt.at(u, v) = first.t * dz[i];
+      depth_gt[at] = first.t * ray_dz[i];
       const uint32_t inst = InstanceOf(first, n_objects);
-      out->instance.at(u, v) = static_cast<uint16_t>(inst);
-      out->material.at(u, v) =
+      instance[at] = static_cast<uint16_t>(inst);
+      material[at] =
           inst ? static_cast<uint8_t>(geometry.objects[inst - 1].material) : kMaterialNone;
-      EvalSurface(ctx, rays[i], first, &surfaces[i]);
-      const Eigen::Vector3f& ns = surfaces[i].ns;
-      const Eigen::Matrix3f& r = cam_from_world_rot;
+      EvalSurface(ctx, ray[i], first, &surface[i]);
+      const Eigen::Vector3f& ns = surface[i].ns;
       for (int k = 0; k < 3; ++k) {  // r * ns, in Eigen's order
-        out->normals.at(u, v, k) = r(k, 0) * ns.x() + (r(k, 1) * ns.y() + r(k, 2) * ns.z());
+        normals[3 * at + k] = r(k, 0) * ns.x() + (r(k, 1) * ns.y() + r(k, 2) * ns.z());
       }
       active.push_back(static_cast<int>(i));
     }
