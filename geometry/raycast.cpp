@@ -65,9 +65,9 @@ struct GeomInfo {
 
 // Plain floats with Eigen's order of operations (sums x + (y + z)): the same bits as the
 // Eigen expressions, without their partial SIMD copies (this runs once per ray).
-void FillHit(const std::vector<GeomInfo>& geoms, unsigned geom_id, unsigned inst_id,
-             unsigned prim_id, float t, float u, float v, float ngx, float ngy, float ngz,
-             const Eigen::Vector3f& dir, RayHit* hit) {
+inline void FillHit(const std::vector<GeomInfo>& geoms, unsigned geom_id, unsigned inst_id,
+                    unsigned prim_id, float t, float u, float v, float ngx, float ngy, float ngz,
+                    const Eigen::Vector3f& dir, RayHit* hit) {
   const unsigned top = inst_id != RTC_INVALID_GEOMETRY_ID ? inst_id : geom_id;
   const GeomInfo& g = geoms[top];
   hit->t = t;
