@@ -47,8 +47,7 @@ Eigen::Vector3d SurfaceNormalAt(const SceneGeometry& geometry, const AnnotateOpt
                                  bu * mesh.normals[tri[1]].cast<double>() +
                                  bv * mesh.normals[tri[2]].cast<double>();
   // Normals transform with the inverse transpose (uniform scale: the rotation suffices).
-  const Eigen::Matrix3d linear = object.world_from_mesh.topLeftCorner<3, 3>();
-  Eigen::Vector3d smooth = linear.inverse().transpose() * n_mesh;
+  Eigen::Vector3d smooth = object.normal_world_from_mesh * n_mesh;
   if (smooth.squaredNorm() < 1e-12) return n;
   smooth.normalize();
   if (smooth.dot(n) < std::cos(options.smooth_normal_max_deg * kPi / 180.0)) return n;

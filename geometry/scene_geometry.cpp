@@ -118,6 +118,7 @@ std::unique_ptr<SceneGeometry> BuildSceneGeometry(const RaycastDevice& device,
     g.instance_id = static_cast<uint32_t>(i + 1);
     g.asset = &asset;
     g.world_from_mesh = world_from_mesh;
+    g.normal_world_from_mesh = world_from_mesh.topLeftCorner<3, 3>().inverse().transpose();
     g.mass_kg = object.mass_kg;
     g.com_in_world =
         (world_from_mesh * asset.mass_properties.com_in_object.homogeneous()).head<3>();

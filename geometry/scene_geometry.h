@@ -23,6 +23,8 @@ struct ObjectGeometry {
   uint32_t instance_id = 0;                                       // object row + 1
   const Asset* asset = nullptr;                                   // mesh, mass properties, spec
   Eigen::Matrix4d world_from_mesh = Eigen::Matrix4d::Identity();  // includes scale jitter
+  // Normals from mesh to world: the inverse transpose of world_from_mesh's linear part.
+  Eigen::Matrix3d normal_world_from_mesh = Eigen::Matrix3d::Identity();
   double mass_kg = 0.0;
   Eigen::Vector3d com_in_world = Eigen::Vector3d::Zero();
   MaterialClass material = MaterialClass::kOther;
