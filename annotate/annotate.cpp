@@ -120,6 +120,14 @@ void AnnotateView(const SceneGeometry& geometry, const GripperModel& gripper,
 void AnnotateScene(const SceneGeometry& geometry, const GripperModel& gripper,
                    const AnnotateOptions& options, int threads, SceneRecord* scene,
                    std::vector<PrimaryCast>* primaries, std::map<std::string, double>* seconds) {
+  AnnotateScene(
+      geometry, gripper, options, [threads] { return threads; }, scene, primaries, seconds);
+}
+
+void AnnotateScene(const SceneGeometry& geometry, const GripperModel& gripper,
+                   const AnnotateOptions& options, const std::function<int()>& threads,
+                   SceneRecord* scene, std::vector<PrimaryCast>* primaries,
+                   std::map<std::string, double>* seconds) {
   if (primaries != nullptr && primaries->size() != scene->views.size()) {
     throw WorkError("annotate: " + std::to_string(primaries->size()) + " primary casts for " +
                     std::to_string(scene->views.size()) + " views");
@@ -132,7 +140,7 @@ void AnnotateScene(const SceneGeometry& geometry, const GripperModel& gripper,
   }
   if (shared_sweep && !scene->views.empty()) index = std::make_unique<SweepIndex>(geometry);
   for (size_t k = 0; k < scene->views.size(); ++k) {
-    AnnotateView(geometry, gripper, options, threads, &scene->views[k], index.get(),
+    AnnotateView(geometry, gripper, options, threads(), &scene->views[k], index.get(),
                  primaries != nullptr ? &(*primaries)[k] : nullptr, seconds);
   }
 }

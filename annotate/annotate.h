@@ -41,6 +41,12 @@ void AnnotateScene(const SceneGeometry& geometry, const GripperModel& gripper,
                    const AnnotateOptions& options, int threads, SceneRecord* scene,
                    std::vector<PrimaryCast>* primaries = nullptr,
                    std::map<std::string, double>* seconds = nullptr);
+// As above, with the thread count asked for before each view (a run's idle cores may join;
+// the labels do not depend on it).
+void AnnotateScene(const SceneGeometry& geometry, const GripperModel& gripper,
+                   const AnnotateOptions& options, const std::function<int()>& threads,
+                   SceneRecord* scene, std::vector<PrimaryCast>* primaries = nullptr,
+                   std::map<std::string, double>* seconds = nullptr);
 
 // The labels/ attributes of a view labelled with `gripper` and `options` (kLabelAttrNames):
 // both as resolved YAML, and the gripper text's sha256.

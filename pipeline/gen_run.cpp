@@ -191,12 +191,18 @@ int RunScenes(const GenCommand& command, GenContext& context, const SceneRange& 
   const auto num = static_cast<int64_t>(indices.size());
   const int jobs = ResolveJobs(context.config.dataset.jobs);
   const int threads = static_cast<int>(std::max<int64_t>(1, std::min<int64_t>(jobs, num)));
-  // Each scene renders and labels on twice its share of the cores: a core whose own scene is
-  // in physics or being written, or that has no scene left (the end of a run), helps another
-  // scene instead of idling (bench-pipeline: 1.25 vs 0.99 views/s for 4 scenes on 2 cores).
-  // The OS shares the cores between the extra threads (at most 2x as many as cores); results
-  // do not depend on thread counts.
-  context.threads_per_scene = std::min(jobs, 2 * std::max(1, jobs / threads));
+  // A view renders and labels on one thread while every worker has a scene, and on one more
+  // for each worker with none left (the end of a run, or fewer scenes than jobs), so that
+  // no core idles at the end (12 sample scenes on 2 cores: 58.0 s, against 60.1 s with two
+  // threads per scene throughout, whose extra threads contend for the cores). Results do not
+  // depend on thread counts.
+  context.threads_per_scene = jobs;
+  std::atomic<int> idle_workers{jobs - threads};
+  context.idle_workers = &idle_workers;
+  struct Unset {
+    GenContext& c;
+    ~Unset() { c.idle_workers = nullptr; }
+  } unset{context};
   SceneWriteOptions write_options;
   write_options.deflate_level = context.config.dataset.deflate_level;
   write_options.compression_threads = 1;  // parallelism comes from one scene per worker
@@ -290,6 +296,7 @@ int RunScenes(const GenCommand& command, GenContext& context, const SceneRange& 
       if (!error) error = std::current_exception();
       next = num;
     }
+    ++idle_workers;  // no scene left for this worker: its core helps the others
   };
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t) pool.emplace_back(worker);

@@ -118,6 +118,11 @@ std::string GenConfig::ResolvedYaml() const {
   return w.Text();
 }
 
+int GenContext::ThreadsNow() const {
+  if (idle_workers == nullptr) return threads_per_scene;
+  return std::max(1, std::min(threads_per_scene, 1 + idle_workers->load()));
+}
+
 void StageTimes::Add(const StageTimes& o) {
   physics_s += o.physics_s;
   geometry_s += o.geometry_s;
@@ -178,15 +183,16 @@ SceneRecord ProcessScene(const GenContext& context, int64_t scene_index, StageTi
     std::vector<PrimaryCast> primaries(context.labels ? poses.size() : 0);
     for (size_t k = 0; k < poses.size(); ++k) {
       RenderView(*geometry, appearance, poses[k], config.render, config.sensor, config.dataset.seed,
-                 scene_index, static_cast<int>(k), context.threads_per_scene, &scene.views[k],
+                 scene_index, static_cast<int>(k), context.ThreadsNow(), &scene.views[k],
                  &render_ms, context.labels ? &primaries[k] : nullptr);
     }
     local.render_s = 1e-3 * (render_ms.raycast_ms + render_ms.shading_ms + render_ms.post_ms);
     local.noise_s = 1e-3 * render_ms.sensor_ms;
     if (context.labels) {
       t0 = NowS();
-      AnnotateScene(*geometry, context.labels->gripper, context.labels->options,
-                    context.threads_per_scene, &scene, &primaries, &local.labeler_s);
+      AnnotateScene(
+          *geometry, context.labels->gripper, context.labels->options,
+          [&context] { return context.ThreadsNow(); }, &scene, &primaries, &local.labeler_s);
       local.labels_s = NowS() - t0;
     }
   }

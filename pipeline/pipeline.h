@@ -4,6 +4,7 @@
 // rendering) and annotate (labels), neither of which knows about the other.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -115,6 +116,11 @@ struct GenContext {
   };
   std::optional<Labels> labels;
   int threads_per_scene = 1;  // render/label threads inside one scene
+  // Set by RunScenes while its workers run: how many of them have no scene left. A view is
+  // then rendered and labelled on 1 + that many threads (up to threads_per_scene), so that
+  // the cores of finished workers help the last scenes. Null: threads_per_scene always.
+  const std::atomic<int>* idle_workers = nullptr;
+  int ThreadsNow() const;
 };
 
 // Makes scene `scene_index` (all stages but writing). Thread-safe; `times` may be null.
