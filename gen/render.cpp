@@ -144,14 +144,6 @@ void EvalSurface(const ShadeContext& c, const Ray& ray, const RayHit& hit, Surfa
   }
 }
 
-// a . b with Eigen's order for 3-vectors, x + (y + z), on plain floats.
-float Dot3(float ax, float ay, float az, float bx, float by, float bz) {
-  return ax * bx + (ay * by + az * bz);
-}
-float Dot3(const Eigen::Vector3f& a, float bx, float by, float bz) {
-  return Dot3(a.x(), a.y(), a.z(), bx, by, bz);
-}
-
 // Point on light `l` used by a pixel's shadow ray (a disc light is sampled per pixel).
 Eigen::Vector3f LightPoint(const RenderLight& light, uint64_t key) {
   if (light.radius_m <= 0) return light.position_m;
@@ -337,9 +329,7 @@ void RenderView(const SceneGeometry& geometry, const RenderAppearance& appearanc
           inst ? static_cast<uint8_t>(geometry.objects[inst - 1].material) : kMaterialNone;
       EvalSurface(ctx, ray[i], first, &surface[i]);
       const Eigen::Vector3f& ns = surface[i].ns;
-      for (int k = 0; k < 3; ++k) {  // r * ns, in Eigen's order
-        normals[3 * at + k] = r(k, 0) * ns.x() + (r(k, 1) * ns.y() + r(k, 2) * ns.z());
-      }
+      Mul3(r, ns.x(), ns.y(), ns.z(), &normals[3 * at]);
       active.push_back(static_cast<int>(i));
     }
     // Glass: add its reflection and highlights, tint what lies behind, and continue the

@@ -24,17 +24,14 @@ struct PinholeRays {
   std::vector<float> x_of_u, y_of_v;  // (u - cx) / fx per column, (v - cy) / fy per row
   PinholeRays(const CameraIntrinsics& intrinsics, const Eigen::Matrix4d& world_from_cam);
   // The pixel centre's ray (world) and the camera-z of its unit direction (z-depth = t dz).
-  // In plain floats with Eigen's order of operations (norm and product sum x + (y + z)):
-  // the same bits as the Eigen expressions, without their partial SIMD copies.
+  // In plain floats (Dot3, Mul3: raycast.h).
   void PixelRay(int u, int v, Ray* ray, float* dz) const {
     const float x = x_of_u[u], y = y_of_v[v];
-    const float inv = 1.0f / std::sqrt(x * x + (y * y + 1.0f));
-    const float xn = x * inv, yn = y * inv;
-    const Eigen::Matrix3f& r = world_from_cam_rot;
+    const float inv = 1.0f / std::sqrt(Dot3(x, y, 1.0f, x, y, 1.0f));
+    float dir[3];
+    Mul3(world_from_cam_rot, x * inv, y * inv, inv, dir);
     ray->origin = eye;
-    ray->dir = {r(0, 0) * xn + (r(0, 1) * yn + r(0, 2) * inv),
-                r(1, 0) * xn + (r(1, 1) * yn + r(1, 2) * inv),
-                r(2, 0) * xn + (r(2, 1) * yn + r(2, 2) * inv)};
+    ray->dir = {dir[0], dir[1], dir[2]};
     ray->tmin = 0.0f;
     ray->tmax = std::numeric_limits<float>::infinity();
     *dz = inv;

@@ -63,8 +63,7 @@ struct GeomInfo {
   Eigen::Matrix3f normal_world_from_mesh = Eigen::Matrix3f::Identity();  // inverse-transpose
 };
 
-// Plain floats with Eigen's order of operations (sums x + (y + z)): the same bits as the
-// Eigen expressions, without their partial SIMD copies (this runs once per ray).
+// In plain floats (Dot3, Mul3: raycast.h), once per ray.
 inline void FillHit(const std::vector<GeomInfo>& geoms, unsigned geom_id, unsigned inst_id,
                     unsigned prim_id, float t, float u, float v, float ngx, float ngy, float ngz,
                     const Eigen::Vector3f& dir, RayHit* hit) {
@@ -76,20 +75,17 @@ inline void FillHit(const std::vector<GeomInfo>& geoms, unsigned geom_id, unsign
   hit->barycentric = {u, v};
   float n[3] = {ngx, ngy, ngz};
   // Embree 3 reports Ng of instanced hits in the instance's object space.
-  if (g.instance) {
-    const Eigen::Matrix3f& m = g.normal_world_from_mesh;
-    for (int k = 0; k < 3; ++k) n[k] = m(k, 0) * ngx + (m(k, 1) * ngy + m(k, 2) * ngz);
-  }
+  if (g.instance) Mul3(g.normal_world_from_mesh, ngx, ngy, ngz, n);
   const float dx = dir.x(), dy = dir.y(), dz = dir.z();
-  const float len = std::sqrt(n[0] * n[0] + (n[1] * n[1] + n[2] * n[2]));
+  const float len = std::sqrt(Dot3(n[0], n[1], n[2], n[0], n[1], n[2]));
   // Embree's Ng is (v1 - v0) x (v2 - v0), the counter-clockwise normal.
-  hit->back_face = n[0] * dx + (n[1] * dy + n[2] * dz) > 0.0f;
+  hit->back_face = Dot3(n[0], n[1], n[2], dx, dy, dz) > 0.0f;
   if (len > 0.0f) {
     for (float& c : n) c /= len;
   } else {
     n[0] = -dx, n[1] = -dy, n[2] = -dz;
   }
-  if (n[0] * dx + (n[1] * dy + n[2] * dz) > 0.0f) {
+  if (Dot3(n[0], n[1], n[2], dx, dy, dz) > 0.0f) {
     for (float& c : n) c = -c;
   }
   hit->normal_world = {n[0], n[1], n[2]};

@@ -25,6 +25,19 @@ struct Ray {
   float tmax = std::numeric_limits<float>::infinity();
 };
 
+// a . b and m b for 3-vectors in plain floats, in Eigen's order of operations (x + (y + z)):
+// the same bits as the Eigen expressions, without the partial SIMD copies those compile to
+// in per-ray and per-pixel loops (they stall on store forwarding).
+inline float Dot3(float ax, float ay, float az, float bx, float by, float bz) {
+  return ax * bx + (ay * by + az * bz);
+}
+inline float Dot3(const Eigen::Vector3f& a, float bx, float by, float bz) {
+  return Dot3(a.x(), a.y(), a.z(), bx, by, bz);
+}
+inline void Mul3(const Eigen::Matrix3f& m, float x, float y, float z, float out[3]) {
+  for (int k = 0; k < 3; ++k) out[k] = Dot3(m(k, 0), m(k, 1), m(k, 2), x, y, z);
+}
+
 struct RayHit {
   float t = std::numeric_limits<float>::infinity();  // metres along the ray; inf = miss
   uint32_t id = kHitNone;
