@@ -294,6 +294,32 @@ SuctionResult SuctionEvaluator::Evaluate(const Eigen::Vector3d& p, const Eigen::
   return result;
 }
 
+bool SuctionEvaluator::FailsWhateverTheSeal(const Eigen::Vector3d& p, const Eigen::Vector3d& n,
+                                            uint32_t id,
+                                            const Eigen::Vector3d& reference_approach_world,
+                                            Scratch* scratch) const {
+  if (id == kHitNone || id > geometry_.objects.size()) return false;
+  // Evaluate()'s flow with the plain seal left open: reach and wrench fail it whatever the
+  // seal says; past them, only a collision-free plain sweep (seal held) or the avoidance
+  // configuration can succeed.
+  const double cos_max = std::cos(gripper_.suction.max_approach_angle_deg * kPi / 180.0);
+  const Eigen::Vector3d approach = -n.normalized();
+  if (approach.dot(reference_approach_world) < cos_max - 1e-12) return true;
+  bool wrench_ok = false;
+  WrenchScore(p, approach, id, &wrench_ok);
+  if (!wrench_ok) return true;
+  if (CollisionFree(p, PlainFrame(approach), plain_sweep_, &scratch->plain_hint)) return false;
+  const Eigen::Matrix3d frame = AvoidanceFrame(p);
+  const Eigen::Vector3d down = frame.col(2);
+  if (down.dot(reference_approach_world) < cos_max - 1e-12) return true;
+  bool avoid_wrench_ok = false, avoid_seal_ok = false;
+  WrenchScore(p, down, id, &avoid_wrench_ok);
+  if (!avoid_wrench_ok) return true;
+  if (!CollisionFree(p, frame, avoidance_sweep_, &scratch->avoidance_hint)) return true;
+  SealScore(p, down, id, &avoid_seal_ok, scratch);
+  return !avoid_seal_ok;
+}
+
 void LabelSuction(const SceneGeometry& geometry, const GripperModel& gripper,
                   const AnnotateOptions& options, const SurfaceMap& surface, int threads,
                   ViewRecord* view, const SweepIndex* index) {
@@ -310,11 +336,14 @@ void LabelSuction(const SceneGeometry& geometry, const GripperModel& gripper,
   const Eigen::Vector3d cam_centre = surface.world_from_cam.topRightCorner<3, 1>();
   const size_t num_objects = geometry.objects.size();
   auto is_object = [&](uint32_t id) { return id != kHitNone && id <= num_objects; };
+  auto point_normal = [&](int u, int v, Eigen::Vector3d* p, Eigen::Vector3d* n) {
+    *p = surface.point_world[static_cast<size_t>(v) * w + u].cast<double>();
+    *n = SurfaceNormalAt(geometry, options, surface.at(u, v), (*p - cam_centre).normalized());
+  };
   auto evaluate = [&](int u, int v, SuctionEvaluator::Scratch* scratch) {
     const RayHit& hit = surface.at(u, v);
-    const Eigen::Vector3d p = surface.point_world[static_cast<size_t>(v) * w + u].cast<double>();
-    const Eigen::Vector3d ray_dir = (p - cam_centre).normalized();
-    const Eigen::Vector3d n = SurfaceNormalAt(geometry, options, hit, ray_dir);
+    Eigen::Vector3d p, n;
+    point_normal(u, v, &p, &n);
     const SuctionResult r =
         evaluator.Evaluate(p, n, hit.id, surface.reference_approach_world, scratch);
     label.at(u, v) = r.label;
@@ -352,12 +381,13 @@ void LabelSuction(const SceneGeometry& geometry, const GripperModel& gripper,
     // Refinement: a pixel inside a lattice cell takes its corners' label and bilinear scores
     // when the four corners see the same object, and they and the lattice points of the
     // eight neighbouring cells that see it agree in label, mode and verdict; any other pixel
-    // is evaluated exactly. Cells whose corners failed the seal or by collision are always
-    // evaluated: whether the cup is obstructed, and whether the avoidance configuration
-    // then fits and seals, can change on a line one pixel wide that no lattice sees (all
-    // refine 2 vs 1 differences on the sample and YCB scenes were such lines; with these
-    // rules there were none, tests/refine_test.sh). Reads lattice pixels only, so rows are
-    // independent.
+    // is evaluated exactly. Cells whose corners failed the seal are always evaluated, and
+    // those whose corners failed by collision copy only where the pixel's own sweeps prove
+    // the failure (FailsWhateverTheSeal): whether the cup is obstructed, and whether the
+    // avoidance configuration then fits and seals, can change on a line one pixel wide that
+    // no lattice sees (all refine 2 vs 1 differences on the sample and YCB scenes were such
+    // lines; with these rules there were none, tests/refine_test.sh). Reads lattice pixels
+    // only, so rows are independent.
     ParallelRows(h, threads, [&](int row_begin, int row_end) {
       SuctionEvaluator::Scratch scratch;
       for (int v = row_begin; v < row_end; ++v) {
@@ -367,10 +397,9 @@ void LabelSuction(const SceneGeometry& geometry, const GripperModel& gripper,
           if (u0 == u && v0 == v) continue;
           const uint32_t id = surface.at(u, v).id;
           if (!is_object(id)) continue;
+          const int corner_failure = verdict.at(u0, v0) & 0x0f;
           bool agree =
-              u1 < w && v1 < h &&
-              (verdict.at(u0, v0) & 0x0f) != static_cast<uint8_t>(SuctionFailure::kCollision) &&
-              (verdict.at(u0, v0) & 0x0f) != static_cast<uint8_t>(SuctionFailure::kSeal);
+              u1 < w && v1 < h && corner_failure != static_cast<int>(SuctionFailure::kSeal);
           // The four corners must see the object; they and the lattice points of the eight
           // neighbouring cells that see it must agree: a verdict boundary one lattice step
           // away can reach into this cell between its corners.
@@ -386,6 +415,14 @@ void LabelSuction(const SceneGeometry& geometry, const GripperModel& gripper,
               agree = label.at(cu, cv) == label.at(u0, v0) && mode.at(cu, cv) == mode.at(u0, v0) &&
                       verdict.at(cu, cv) == verdict.at(u0, v0);
             }
+          }
+          if (agree && corner_failure == static_cast<int>(SuctionFailure::kCollision)) {
+            // The corners' failure by collision is copied only where the pixel's own
+            // sweeps prove it fails too (its seal is what it skips).
+            Eigen::Vector3d p, n;
+            point_normal(u, v, &p, &n);
+            agree = evaluator.FailsWhateverTheSeal(p, n, id, surface.reference_approach_world,
+                                                   &scratch);
           }
           if (!agree) {
             evaluate(u, v, &scratch);

@@ -93,6 +93,14 @@ class SuctionEvaluator {
   SuctionResult Evaluate(const Eigen::Vector3d& p, const Eigen::Vector3d& n, uint32_t instance_id,
                          const Eigen::Vector3d& reference_approach_world, Scratch* scratch) const;
 
+  // True when the grasp at p fails whatever its plain configuration's seal and cup: out of
+  // reach or wrench not held, or the plain sweep collides and the avoidance configuration
+  // fails (reach, wrench, sweep or its own seal). Evaluate() then gives a failure of mode
+  // none; false says nothing. Skips the plain seal's rays, the bulk of a collision's cost.
+  bool FailsWhateverTheSeal(const Eigen::Vector3d& p, const Eigen::Vector3d& n,
+                            uint32_t instance_id, const Eigen::Vector3d& reference_approach_world,
+                            Scratch* scratch) const;
+
   // Gripper-frame swept solids of the two configurations, exposed for tests.
   const std::vector<SweptPart>& plain_sweep() const { return plain_sweep_; }
   const std::vector<SweptPart>& avoidance_sweep() const { return avoidance_sweep_; }

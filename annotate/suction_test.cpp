@@ -241,6 +241,45 @@ TEST(Suction, FlushAgainstAWallPlainCollidesWhereAvoidanceSucceeds) {
   EXPECT_EQ(wrong, 0);
 }
 
+TEST(Suction, FailsWhateverTheSealOnlyWhereEvaluateFails) {
+  // The refinement copies a collision cell's failure where FailsWhateverTheSeal proves it
+  // for the pixel: it must never say so where Evaluate() finds a success, and it must prove
+  // most of the failures by collision (a box against the wall, a tall one beside a low one).
+  TestScene scene;
+  scene.Add("wall_box", MakeBox({0.1, 0.1, 0.05}), 0.05, Translation(0.15, 0, 0.025));
+  scene.Add("low", MakeBox({0.08, 0.08, 0.03}), 0.05, Translation(-0.05, 0, 0.015));
+  scene.Add("tall", MakeBox({0.04, 0.08, 0.12}), 0.05, Translation(-0.115, 0, 0.06));
+  const SceneGeometry& g = scene.Build();
+  const ViewRecord view = TopDownView({0, 0, 0.6}, 320, 240, 300.0);
+  const AnnotateOptions options;
+  const SurfaceMap surface =
+      CastPrimary(g, view.intrinsics, view.world_from_cam, options.approach, 1);
+  const SuctionEvaluator evaluator(g, GripperModel(), options);
+  SuctionEvaluator::Scratch scratch;
+  const Eigen::Vector3d cam = view.world_from_cam.topRightCorner<3, 1>();
+  int collisions = 0, proven = 0, successes = 0, wrong = 0;
+  for (int v = 0; v < surface.height; ++v) {
+    for (int u = 0; u < surface.width; ++u) {
+      const RayHit& hit = surface.at(u, v);
+      if (hit.id == kHitNone || hit.id > g.objects.size()) continue;
+      const Eigen::Vector3d p = surface.point_world[v * surface.width + u].cast<double>();
+      const Eigen::Vector3d n = SurfaceNormalAt(g, options, hit, (p - cam).normalized());
+      const SuctionResult r =
+          evaluator.Evaluate(p, n, hit.id, surface.reference_approach_world, &scratch);
+      const bool fails =
+          evaluator.FailsWhateverTheSeal(p, n, hit.id, surface.reference_approach_world, &scratch);
+      successes += r.label == kLabelSuccess;
+      wrong += fails && (r.label != kLabelFailure || r.mode != kSuctionModeNone);
+      collisions += r.failure == SuctionFailure::kCollision;
+      proven += fails && r.failure == SuctionFailure::kCollision;
+    }
+  }
+  EXPECT_GT(successes, 1000);
+  EXPECT_GT(collisions, 300);
+  EXPECT_EQ(wrong, 0);
+  EXPECT_GT(proven, collisions * 9 / 10) << proven << " of " << collisions;
+}
+
 TEST(Suction, HeavyObjectFarFromItsCentreOfMassFailsOnWrench) {
   TestScene scene;
   const double top = 0.04;
