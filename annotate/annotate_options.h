@@ -36,8 +36,9 @@ struct AnnotateOptions {
   int stride = 1;  // label every stride-th pixel (1 = all); others copy their block's label
   // Speed-up with stride 1: evaluate every refine_step-th pixel (default 2) first, then exactly
   // every pixel whose cell corners disagree (object, label or mode); pixels inside agreeing cells
-  // copy the label and interpolate the scores. 1 = evaluate every pixel exactly. Only
-  // features narrower than refine_step pixels that no corner sees can be missed.
+  // copy the label and interpolate the scores, a failure only where the pixel's own reach,
+  // wrench and sweeps prove it (suction.cpp, LabelSuction). 1 = evaluate every pixel exactly.
+  // Only features narrower than refine_step pixels that no corner sees can be missed.
   int refine_step = 2;
   ApproachReference approach = ApproachReference::kCameraAxis;
   double region_edge_distance_m = 0.05;    // labels/region: edge if this close to a wall

@@ -379,15 +379,20 @@ void LabelSuction(const SceneGeometry& geometry, const GripperModel& gripper,
     });
   } else {
     // Refinement: a pixel inside a lattice cell takes its corners' label and bilinear scores
-    // when the four corners see the same object, and they and the lattice points of the
-    // eight neighbouring cells that see it agree in label, mode and verdict; any other pixel
-    // is evaluated exactly. Cells whose corners failed the seal are always evaluated, and
-    // those whose corners failed by collision copy only where the pixel's own sweeps prove
-    // the failure (FailsWhateverTheSeal): whether the cup is obstructed, and whether the
-    // avoidance configuration then fits and seals, can change on a line one pixel wide that
-    // no lattice sees (all refine 2 vs 1 differences on the sample and YCB scenes were such
-    // lines; with these rules there were none, tests/refine_test.sh). Reads lattice pixels
-    // only, so rows are independent.
+    // when the four corners see the same object and agree in label, mode and verdict, and:
+    //  - corners that failed (out of reach, wrench or collision; seal only with the wrench
+    //    failing too): the pixel's own checks prove the failure (FailsWhateverTheSeal:
+    //    reach, wrench, then the plain and avoidance sweeps; its plain seal is what it
+    //    skips), and the lattice points of the eight neighbouring cells that see the object
+    //    agree in the seal and wrench verdicts (so that an interpolated score stays on the
+    //    side of 0.5 its neighbourhood is on);
+    //  - other corners: those lattice points agree in label, mode and verdict as well (a
+    //    verdict boundary one lattice step away can reach into the cell between its corners).
+    // Any other pixel is evaluated exactly; so are cells whose corners failed the seal alone:
+    // whether the cup is obstructed, and whether the avoidance configuration then fits and
+    // seals, can change on a line one pixel wide that no lattice sees (all refine 2 vs 1
+    // differences on the sample and YCB scenes were such lines; with these rules there were
+    // none, tests/refine_test.sh). Reads lattice pixels only, so rows are independent.
     ParallelRows(h, threads, [&](int row_begin, int row_end) {
       SuctionEvaluator::Scratch scratch;
       for (int v = row_begin; v < row_end; ++v) {
@@ -398,11 +403,10 @@ void LabelSuction(const SceneGeometry& geometry, const GripperModel& gripper,
           const uint32_t id = surface.at(u, v).id;
           if (!is_object(id)) continue;
           const int corner_failure = verdict.at(u0, v0) & 0x0f;
-          bool agree =
-              u1 < w && v1 < h && corner_failure != static_cast<int>(SuctionFailure::kSeal);
-          // The four corners must see the object; they and the lattice points of the eight
-          // neighbouring cells that see it must agree: a verdict boundary one lattice step
-          // away can reach into this cell between its corners.
+          const bool wrench_fails = (verdict.at(u0, v0) & 0x20) == 0;
+          bool agree = u1 < w && v1 < h &&
+                       (corner_failure != static_cast<int>(SuctionFailure::kSeal) || wrench_fails);
+          const bool proven = label.at(u0, v0) == kLabelFailure;
           for (int j = -1; j <= 2 && agree; ++j) {
             for (int i = -1; i <= 2 && agree; ++i) {
               const int cu = u0 + i * step, cv = v0 + j * step;
@@ -412,13 +416,16 @@ void LabelSuction(const SceneGeometry& geometry, const GripperModel& gripper,
                 agree = !corner;
                 continue;
               }
+              if (proven && !corner) {
+                agree = (verdict.at(cu, cv) & 0x30) == (verdict.at(u0, v0) & 0x30);
+                continue;
+              }
               agree = label.at(cu, cv) == label.at(u0, v0) && mode.at(cu, cv) == mode.at(u0, v0) &&
                       verdict.at(cu, cv) == verdict.at(u0, v0);
             }
           }
-          if (agree && corner_failure == static_cast<int>(SuctionFailure::kCollision)) {
-            // The corners' failure by collision is copied only where the pixel's own
-            // sweeps prove it fails too (its seal is what it skips).
+          if (agree && proven) {
+            // The pixel's reach and wrench, then its sweeps; its plain seal is what it skips.
             Eigen::Vector3d p, n;
             point_normal(u, v, &p, &n);
             agree = evaluator.FailsWhateverTheSeal(p, n, id, surface.reference_approach_world,
