@@ -36,8 +36,8 @@ void AnnotateOptions::Declare(OptionTable* t) {
       .Range(1, 64);
   t->Add("refine_step", &refine_step,
          "with stride 1: evaluate every refine_step-th pixel, then exactly wherever the "
-         "lattice around a cell disagrees or failed the seal or by collision (1 = every pixel "
-         "exactly)")
+         "lattice around a cell disagrees or failed the seal, or the pixel's own checks do not "
+         "prove its corners' failure (1 = every pixel exactly)")
       .Range(1, 16);
   t->AddEnum("approach", &approach,
              {{"camera_axis", ApproachReference::kCameraAxis},
