@@ -15,6 +15,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kGravity_m_s2 = 9.81;
 constexpr int kCoarseRingPoints = 16;
+constexpr int kHintProbes = 4;  // seal probes tried first around the last broken spot
 
 // Unit vector of `v` orthogonal to `n`, or of `fallback` when v is (nearly) parallel to n.
 Eigen::Vector3d TangentOf(const Eigen::Vector3d& n, const Eigen::Vector3d& v,
@@ -67,12 +68,19 @@ SuctionEvaluator::SuctionEvaluator(const SceneGeometry& geometry, const GripperM
     const int k = static_cast<int>(static_cast<long long>(i) * k_ring / coarse);
     used[k] = 1;
     ring_unit_.emplace_back(std::cos(2 * kPi * k / k_ring), std::sin(2 * kPi * k / k_ring));
+    ring_k_.push_back(k);
   }
   coarse_ring_points_ = static_cast<int>(ring_unit_.size());
   for (int k = 0; k < k_ring; ++k) {
     if (!used[k]) {
       ring_unit_.emplace_back(std::cos(2 * kPi * k / k_ring), std::sin(2 * kPi * k / k_ring));
+      ring_k_.push_back(k);
     }
+  }
+  ring_pos_of_k_.assign(k_ring, 0);
+  for (int i = 0; i < k_ring; ++i) {
+    ring_pos_of_k_[ring_k_[i]] = i;
+    ring_order_.push_back(i);
   }
   const int inner = gripper.suction.inner_rings;
   for (int j = 1; j <= inner; ++j) {
@@ -84,6 +92,7 @@ SuctionEvaluator::SuctionEvaluator(const SceneGeometry& geometry, const GripperM
       inner_disc_.emplace_back(rj * std::cos(phi), rj * std::sin(phi));
     }
   }
+  for (int i = 0; i < static_cast<int>(inner_disc_.size()); ++i) inner_order_.push_back(i);
   for (const ObjectGeometry& object : geometry.objects) {
     // A closed mesh with positive volume has outward (counter-clockwise) triangles; the
     // convex-hull fallback says the winding cannot be trusted.
@@ -136,7 +145,7 @@ Eigen::Matrix3d SuctionEvaluator::AvoidanceFrame(const Eigen::Vector3d& p) const
 }
 
 double SuctionEvaluator::SealScore(const Eigen::Vector3d& p, const Eigen::Vector3d& approach,
-                                   uint32_t id, bool* ok, Scratch* scratch) const {
+                                   uint32_t id, bool* ok, Scratch* scratch, SealHint* hint) const {
   *ok = false;
   const SuctionCupModel& s = gripper_.suction;
   const double tol = s.seal_tolerance_m;
@@ -168,33 +177,67 @@ double SuctionEvaluator::SealScore(const Eigen::Vector3d& p, const Eigen::Vector
                         CoherentPackets(geometry_.objects[id - 1]);  // the rays land on it
   double z_min = std::numeric_limits<double>::infinity();
   double z_max = -std::numeric_limits<double>::infinity();
-  // The score is 0 once m >= 2 tol, and m only grows: stop there.
-  auto lip_pass = [&](size_t begin, size_t end) {
+  // The score is 0 once a point breaks the seal: a lip point that misses (or meets
+  // another object, or the inside) or widens the lip's spread z_max - z_min to 2 tol (the
+  // spread only grows), or an inner point that finds a hole. Points are given by position
+  // in ring_unit_ (lip) or inner_disc_ (inner).
+  auto breaks = [&](SealHint::Kind kind, int index) {
+    if (hint != nullptr) *hint = {kind, index};
+    return false;
+  };
+  auto lip_pass = [&](const int* pos, size_t count) {
     scratch->rays.clear();
-    for (size_t i = begin; i < end; ++i)
-      scratch->rays.push_back(make_ray(r * ring_unit_[i], lip_probe_m));
+    for (size_t i = 0; i < count; ++i) {
+      scratch->rays.push_back(make_ray(r * ring_unit_[pos[i]], lip_probe_m));
+    }
     geometry_.raycast.IntersectMany(scratch->rays, &scratch->hits, coherent);
-    for (const RayHit& hit : scratch->hits) {
-      const double z = height(hit);
-      if (!std::isfinite(z)) return false;
+    for (size_t i = 0; i < count; ++i) {
+      const double z = height(scratch->hits[i]);
+      if (!std::isfinite(z)) return breaks(SealHint::kLip, ring_k_[pos[i]]);
       z_min = std::min(z_min, z);
       z_max = std::max(z_max, z);
+      if (z_max - z_min >= 2 * tol) return breaks(SealHint::kLip, ring_k_[pos[i]]);
     }
-    return z_max - z_min < 2 * tol;
+    return true;
   };
-  if (!lip_pass(0, coarse_ring_points_)) return 0.0;
-  if (!lip_pass(coarse_ring_points_, ring_unit_.size())) return 0.0;
-  double m = z_max - z_min;
-  if (!inner_disc_.empty()) {
+  double m = 0.0;
+  auto inner_pass = [&](const int* pos, size_t count) {
     scratch->rays.clear();
-    for (const Eigen::Vector2d& q : inner_disc_) scratch->rays.push_back(make_ray(q, hole_probe_m));
+    for (size_t i = 0; i < count; ++i) {
+      scratch->rays.push_back(make_ray(inner_disc_[pos[i]], hole_probe_m));
+    }
     geometry_.raycast.IntersectMany(scratch->rays, &scratch->hits, coherent);
-    for (const RayHit& hit : scratch->hits) {
-      const double z = height(hit);
-      if (!std::isfinite(z)) return 0.0;  // a hole, another object, or a surface above start
+    for (size_t i = 0; i < count; ++i) {
+      const double z = height(scratch->hits[i]);
+      if (!std::isfinite(z)) return breaks(SealHint::kInner, pos[i]);
       m = std::max(m, z);
     }
+    return true;
+  };
+  // The spot that broke the previous seal, and its neighbours, first: a point that breaks
+  // this seal too decides it, as the full scan below would. Otherwise the scan runs as
+  // always (the lip heights kept here are those of rays it casts again, and the inner
+  // heights are dropped), so the score does not depend on the hint.
+  if (hint != nullptr && hint->kind != SealHint::kNone) {
+    const bool lip = hint->kind == SealHint::kLip;
+    const int n = lip ? static_cast<int>(ring_k_.size()) : static_cast<int>(inner_disc_.size());
+    int probe[kHintProbes];
+    const int count = std::min(kHintProbes, n);
+    for (int j = 0; j < count; ++j) {
+      const int index = ((hint->index + j - 1) % n + n) % n;
+      probe[j] = lip ? ring_pos_of_k_[index] : index;
+    }
+    if (!(lip ? lip_pass(probe, count) : inner_pass(probe, count))) return 0.0;
+    m = 0.0;
+    hint->kind = SealHint::kNone;
   }
+  if (!lip_pass(ring_order_.data(), coarse_ring_points_)) return 0.0;
+  if (!lip_pass(ring_order_.data() + coarse_ring_points_,
+                ring_order_.size() - coarse_ring_points_)) {
+    return 0.0;
+  }
+  m = std::max(m, z_max - z_min);
+  if (!inner_disc_.empty() && !inner_pass(inner_order_.data(), inner_order_.size())) return 0.0;
   *ok = m <= tol;
   return std::clamp(1.0 - m / (2 * tol), 0.0, 1.0);
 }
@@ -243,7 +286,8 @@ SuctionResult SuctionEvaluator::Evaluate(const Eigen::Vector3d& p, const Eigen::
   const Eigen::Vector3d approach = -n.normalized();
   bool wrench_ok = false, seal_ok = false;
   result.wrench_score = static_cast<float>(WrenchScore(p, approach, id, &wrench_ok));
-  result.seal_score = static_cast<float>(SealScore(p, approach, id, &seal_ok, scratch));
+  result.seal_score =
+      static_cast<float>(SealScore(p, approach, id, &seal_ok, scratch, &scratch->plain_seal_hint));
   const bool reach_ok = approach.dot(reference_approach_world) >= cos_max - 1e-12;
   if (!reach_ok) {
     result.failure = SuctionFailure::kReach;
@@ -284,7 +328,8 @@ SuctionResult SuctionEvaluator::Evaluate(const Eigen::Vector3d& p, const Eigen::
   // Either failing leaves the plain collision verdict: the sweep first (it usually fails in
   // clutter, and costs less than the seal's rays).
   if (!CollisionFree(p, frame, avoidance_sweep_, &scratch->avoidance_hint)) return result;
-  const double avoid_seal = SealScore(p, down, id, &avoid_seal_ok, scratch);
+  const double avoid_seal =
+      SealScore(p, down, id, &avoid_seal_ok, scratch, &scratch->avoidance_seal_hint);
   if (!avoid_seal_ok) return result;
   result.label = kLabelSuccess;
   result.mode = kSuctionModeAvoidance;
@@ -316,7 +361,7 @@ bool SuctionEvaluator::FailsWhateverTheSeal(const Eigen::Vector3d& p, const Eige
   WrenchScore(p, down, id, &avoid_wrench_ok);
   if (!avoid_wrench_ok) return true;
   if (!CollisionFree(p, frame, avoidance_sweep_, &scratch->avoidance_hint)) return true;
-  SealScore(p, down, id, &avoid_seal_ok, scratch);
+  SealScore(p, down, id, &avoid_seal_ok, scratch, &scratch->avoidance_seal_hint);
   return !avoid_seal_ok;
 }
 

@@ -80,12 +80,20 @@ class SuctionEvaluator {
   SuctionEvaluator(const SceneGeometry& geometry, const GripperModel& gripper,
                    const AnnotateOptions& options, const SweepIndex* index = nullptr);
 
+  // The seal probe that broke the last seal of a configuration (a lip point or an inner
+  // point, by index): the next pixel's seal tries it and its neighbours first, since
+  // neighbouring pixels break on the same spot. Only the order changes, not the score.
+  struct SealHint {
+    enum Kind : uint8_t { kNone, kLip, kInner } kind = kNone;
+    int index = 0;  // lip: k of the ring's K points (angle 2 pi k / K); inner: inner_disc_ index
+  };
   struct Scratch {
     std::vector<Ray> rays;
     std::vector<RayHit> hits;
     std::vector<uint8_t> occluded;
     // The last colliding triangle of each sweep (sweep.h): neighbouring pixels meet it again.
     SweepHint cup_hint, plain_hint, avoidance_hint;
+    SealHint plain_seal_hint, avoidance_seal_hint;
   };
 
   // Suction at world point p (on object `instance_id`) with unit outward normal n;
@@ -108,7 +116,7 @@ class SuctionEvaluator {
   // The checks one at a time (for tests and diagnostics). `approach` is unit, into the
   // object. Seal returns the score and sets *ok.
   double SealScore(const Eigen::Vector3d& p, const Eigen::Vector3d& approach, uint32_t id, bool* ok,
-                   Scratch* scratch) const;
+                   Scratch* scratch, SealHint* hint = nullptr) const;
   double WrenchScore(const Eigen::Vector3d& p, const Eigen::Vector3d& approach, uint32_t id,
                      bool* ok) const;
   // True when the gripper (world_from_gripper rotation columns x, y, z = approach) sweeping
@@ -125,9 +133,12 @@ class SuctionEvaluator {
   AnnotateOptions options_;
   Eigen::Matrix3d world_from_bin_rot_;
   Eigen::Vector3d bin_origin_world_;
-  std::vector<Eigen::Vector2d> ring_unit_;   // cos, sin of the lip ring, coarse ones first
-  int coarse_ring_points_ = 0;               // the first these many form the early-out pass
-  std::vector<Eigen::Vector2d> inner_disc_;  // inner ring samples, metres in the cup plane
+  std::vector<Eigen::Vector2d> ring_unit_;     // cos, sin of the lip ring, coarse ones first
+  std::vector<int> ring_k_;                    // ring_unit_[i] is the ring's point ring_k_[i]
+  std::vector<int> ring_pos_of_k_;             // and point k is ring_unit_[ring_pos_of_k_[k]]
+  std::vector<int> ring_order_, inner_order_;  // 0, 1, 2, ...: every lip / inner point
+  int coarse_ring_points_ = 0;                 // the first these many form the early-out pass
+  std::vector<Eigen::Vector2d> inner_disc_;    // inner ring samples, metres in the cup plane
   // Per object: +1 when its mesh winding is trusted (outward), 0 when not (hull fallback).
   std::vector<int> winding_trusted_;
   // True when a ray that hit object `id` met the surface from inside (the ray started

@@ -53,6 +53,25 @@ Labelled Label(const SceneGeometry& geometry, ViewRecord view,
   return out;
 }
 
+// Calls fn(point, outward normal, hit) for every object pixel of a 320x240 top-down view of
+// `g` from 0.6 m, in row order, as LabelSuction sees them.
+template <typename Fn>
+void ForEachObjectPixel(const SceneGeometry& g, const AnnotateOptions& options, Fn fn) {
+  const ViewRecord view = TopDownView({0, 0, 0.6}, 320, 240, 300.0);
+  const SurfaceMap surface =
+      CastPrimary(g, view.intrinsics, view.world_from_cam, options.approach, 1);
+  const Eigen::Vector3d cam = view.world_from_cam.topRightCorner<3, 1>();
+  for (int v = 0; v < surface.height; ++v) {
+    for (int u = 0; u < surface.width; ++u) {
+      const RayHit& hit = surface.at(u, v);
+      if (hit.id == kHitNone || hit.id > g.objects.size()) continue;
+      const Eigen::Vector3d p = surface.point_world[v * surface.width + u].cast<double>();
+      fn(p, SurfaceNormalAt(g, options, hit, (p - cam).normalized()), hit,
+         surface.reference_approach_world);
+    }
+  }
+}
+
 TEST(Suction, FlatBoxSucceedsFartherThanTheCupRadiusFromItsEdges) {
   TestScene scene;
   const double hx = 0.12, hy = 0.08, top = 0.03;
@@ -250,34 +269,59 @@ TEST(Suction, FailsWhateverTheSealOnlyWhereEvaluateFails) {
   scene.Add("low", MakeBox({0.08, 0.08, 0.03}), 0.05, Translation(-0.05, 0, 0.015));
   scene.Add("tall", MakeBox({0.04, 0.08, 0.12}), 0.05, Translation(-0.115, 0, 0.06));
   const SceneGeometry& g = scene.Build();
-  const ViewRecord view = TopDownView({0, 0, 0.6}, 320, 240, 300.0);
   const AnnotateOptions options;
-  const SurfaceMap surface =
-      CastPrimary(g, view.intrinsics, view.world_from_cam, options.approach, 1);
   const SuctionEvaluator evaluator(g, GripperModel(), options);
   SuctionEvaluator::Scratch scratch;
-  const Eigen::Vector3d cam = view.world_from_cam.topRightCorner<3, 1>();
   int collisions = 0, proven = 0, successes = 0, wrong = 0;
-  for (int v = 0; v < surface.height; ++v) {
-    for (int u = 0; u < surface.width; ++u) {
-      const RayHit& hit = surface.at(u, v);
-      if (hit.id == kHitNone || hit.id > g.objects.size()) continue;
-      const Eigen::Vector3d p = surface.point_world[v * surface.width + u].cast<double>();
-      const Eigen::Vector3d n = SurfaceNormalAt(g, options, hit, (p - cam).normalized());
-      const SuctionResult r =
-          evaluator.Evaluate(p, n, hit.id, surface.reference_approach_world, &scratch);
-      const bool fails =
-          evaluator.FailsWhateverTheSeal(p, n, hit.id, surface.reference_approach_world, &scratch);
-      successes += r.label == kLabelSuccess;
-      wrong += fails && (r.label != kLabelFailure || r.mode != kSuctionModeNone);
-      collisions += r.failure == SuctionFailure::kCollision;
-      proven += fails && r.failure == SuctionFailure::kCollision;
-    }
-  }
+  ForEachObjectPixel(
+      g, options,
+      [&](const Eigen::Vector3d& p, const Eigen::Vector3d& n, const RayHit& hit,
+          const Eigen::Vector3d& reference) {
+        const SuctionResult r = evaluator.Evaluate(p, n, hit.id, reference, &scratch);
+        const bool fails = evaluator.FailsWhateverTheSeal(p, n, hit.id, reference, &scratch);
+        successes += r.label == kLabelSuccess;
+        wrong += fails && (r.label != kLabelFailure || r.mode != kSuctionModeNone);
+        collisions += r.failure == SuctionFailure::kCollision;
+        proven += fails && r.failure == SuctionFailure::kCollision;
+      });
   EXPECT_GT(successes, 1000);
   EXPECT_GT(collisions, 300);
   EXPECT_EQ(wrong, 0);
   EXPECT_GT(proven, collisions * 9 / 10) << proven << " of " << collisions;
+}
+
+TEST(Suction, SealHintChangesTheOrderOfTheProbesNotTheScore) {
+  // Pixel after pixel, the seal tries the spot that broke the previous one first: every
+  // score and verdict must be those of the scan without a hint, over many seals that follow
+  // a broken one (edges, a lying cylinder and a small sphere break them).
+  TestScene scene;
+  scene.Add("box", MakeBox({0.1, 0.1, 0.05}), 0.05, Translation(0.1, 0, 0.025));
+  scene.Add("cylinder", MakeCylinder(0.025, 0.2), 0.1, LyingCylinderPose(-0.08, 0.0, 0.025, 0.2));
+  scene.Add("sphere", MakeSphere(0.008), 0.01, Translation(0.1, 0.1, 0.008));
+  const SceneGeometry& g = scene.Build();
+  const AnnotateOptions options;
+  const SuctionEvaluator evaluator(g, GripperModel(), options);
+  SuctionEvaluator::Scratch scratch;
+  SuctionEvaluator::SealHint hint;
+  int seals = 0, broken = 0, hinted = 0, hinted_broken = 0, differ = 0;
+  ForEachObjectPixel(g, options,
+                     [&](const Eigen::Vector3d& p, const Eigen::Vector3d& n, const RayHit& hit,
+                         const Eigen::Vector3d&) {
+                       bool ok_plain = false, ok_hinted = false;
+                       const double plain = evaluator.SealScore(p, -n, hit.id, &ok_plain, &scratch);
+                       const bool had_hint = hint.kind != SuctionEvaluator::SealHint::kNone;
+                       const double with_hint =
+                           evaluator.SealScore(p, -n, hit.id, &ok_hinted, &scratch, &hint);
+                       ++seals;
+                       broken += plain == 0.0;
+                       hinted += had_hint;
+                       hinted_broken += had_hint && with_hint == 0.0;
+                       differ += plain != with_hint || ok_plain != ok_hinted;
+                     });
+  EXPECT_EQ(differ, 0) << "of " << seals;
+  EXPECT_GT(broken, 1000);
+  EXPECT_GT(hinted, 1000);
+  EXPECT_GT(hinted_broken, 500);
 }
 
 TEST(Suction, HeavyObjectFarFromItsCentreOfMassFailsOnWrench) {
