@@ -322,8 +322,8 @@ class FingerLabeler {
   // exact sweep then decides about the other surfaces).
   ExactResult ExactCheck(const RotatedMaps& r, double Y, int xl, int xr, double level, double top_l,
                          double top_r, uint16_t target, bool push, bool target_hits_only,
-                         std::vector<Ray>* rays, std::vector<RayHit>* hits,
-                         FingerLabelStats* stats) const;
+                         std::vector<Ray>* rays, std::vector<RayHit>* hits, FingerLabelStats* stats,
+                         int* first_side = nullptr) const;
   // Exact swept-solid tests at pixel `px`, closing along the grid's c (angle phi), tip `d`
   // below the surface point: the open fingers descending to the tip touch nothing; the
   // pads closing from the open jaws to the contacts meet nothing but the target.
@@ -717,7 +717,8 @@ RayHit FingerLabeler::IntersectSkippingWalls(const Ray& ray) const {
 ExactResult FingerLabeler::ExactCheck(const RotatedMaps& r, double Y, int xl, int xr, double level,
                                       double top_l, double top_r, uint16_t target, bool push,
                                       bool target_hits_only, std::vector<Ray>* rays,
-                                      std::vector<RayHit>* hits, FingerLabelStats* stats) const {
+                                      std::vector<RayHit>* hits, FingerLabelStats* stats,
+                                      int* first_side) const {
   const HeightMap& m = map_;
   const double cs = r.cs, sn = r.sn;
   const Eigen::Vector3d c = m.e1 * cs + m.e2 * sn;
@@ -733,8 +734,11 @@ ExactResult FingerLabeler::ExactCheck(const RotatedMaps& r, double Y, int xl, in
   // One side at a time, 16 rays each (one Embree packet, coherent on coarse meshes:
   // CoherentPackets): a grid over the whole pad, kPadColumns across its width (edge to edge) x
   // kPadRows heights from the tip up to the top of the 2.5D contact (or the pad's end). The first
-  // side that fails ends the check.
-  for (int side = 0; side < 2; ++side) {
+  // side that fails ends the check. `first_side`: the side that failed the caller's last check
+  // goes first (neighbouring checks fail on the same side); either order gives this result.
+  const int first = first_side != nullptr ? *first_side : 0;
+  for (int turn = 0; turn < 2; ++turn) {
+    const int side = turn == 0 ? first : 1 - first;
     const double top = side == 0 ? top_l : top_r;
     const double lo = level - kPadInset_m;
     const double hi = std::min(lo, std::max(top, level - jaws_.length_m) + kPadInset_m);
@@ -773,11 +777,15 @@ ExactResult FingerLabeler::ExactCheck(const RotatedMaps& r, double Y, int xl, in
     for (const RayHit& hit : *hits) {
       if (hit.hit() && (best == nullptr || hit.t < best->t)) best = &hit;
     }
-    if (best == nullptr || best->id != target) return result;
-    t_side[side] = best->t;
-    const Eigen::Vector3d n = SurfaceNormalAt(geometry_, annotate_options_, *best, dir);
-    q_side[side] = std::abs(n.dot(c));
-    if (q_side[side] < cos_friction_) return result;
+    t_side[side] = best != nullptr ? best->t : 0.0;
+    if (best != nullptr && best->id == target) {
+      const Eigen::Vector3d n = SurfaceNormalAt(geometry_, annotate_options_, *best, dir);
+      q_side[side] = std::abs(n.dot(c));
+    }
+    if (best == nullptr || best->id != target || q_side[side] < cos_friction_) {
+      if (first_side != nullptr) *first_side = side;
+      return result;
+    }
   }
   const double width = span - t_side[0] - t_side[1];
   result.contact_X[0] = X_left + t_side[0];
@@ -793,6 +801,7 @@ struct FingerLabeler::EvaluateScratch {
   std::vector<Ray> rays;
   std::vector<RayHit> hits;
   SweepHint descend_hint, closing_hint;
+  int failing_side = 0;  // the jaw side that failed the last exact check (ExactCheck)
 };
 
 void FingerLabeler::Evaluate(const AngleTask& task, bool push, const RotatedMaps& r,
@@ -978,7 +987,8 @@ void FingerLabeler::EvaluateItem(const PixelTask& item, double phi, bool push, c
       if (stats != nullptr) stats->cache_hits += 1;
     } else {
       exact = ExactCheck(r, r.Y0 + (J + 0.5) * h, xl, xr, level, top[0], top[1], px.id, push,
-                         foreign && !push, &scratch->rays, &scratch->hits, stats);
+                         foreign && !push, &scratch->rays, &scratch->hits, stats,
+                         &scratch->failing_side);
       scratch->cache.emplace(key, exact);
     }
     if (exact.ok && foreign && !push) {
