@@ -104,7 +104,7 @@ class SuctionEvaluator {
   // True when the grasp at p fails whatever its plain configuration's seal and cup: out of
   // reach or wrench not held, or the plain sweep collides and the avoidance configuration
   // fails (reach, wrench, sweep or its own seal). Evaluate() then gives a failure of mode
-  // none; false says nothing. Skips the plain seal's rays, the bulk of a collision's cost.
+  // none; false says nothing. Skips the plain seal's rays, the bulk of Evaluate()'s cost.
   bool FailsWhateverTheSeal(const Eigen::Vector3d& p, const Eigen::Vector3d& n,
                             uint32_t instance_id, const Eigen::Vector3d& reference_approach_world,
                             Scratch* scratch) const;
