@@ -777,15 +777,15 @@ ExactResult FingerLabeler::ExactCheck(const RotatedMaps& r, double Y, int xl, in
     for (const RayHit& hit : *hits) {
       if (hit.hit() && (best == nullptr || hit.t < best->t)) best = &hit;
     }
-    t_side[side] = best != nullptr ? best->t : 0.0;
-    if (best != nullptr && best->id == target) {
-      const Eigen::Vector3d n = SurfaceNormalAt(geometry_, annotate_options_, *best, dir);
-      q_side[side] = std::abs(n.dot(c));
-    }
-    if (best == nullptr || best->id != target || q_side[side] < cos_friction_) {
+    auto fails = [&] {
       if (first_side != nullptr) *first_side = side;
       return result;
-    }
+    };
+    if (best == nullptr || best->id != target) return fails();
+    t_side[side] = best->t;
+    const Eigen::Vector3d n = SurfaceNormalAt(geometry_, annotate_options_, *best, dir);
+    q_side[side] = std::abs(n.dot(c));
+    if (q_side[side] < cos_friction_) return fails();
   }
   const double width = span - t_side[0] - t_side[1];
   result.contact_X[0] = X_left + t_side[0];

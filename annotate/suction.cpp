@@ -16,6 +16,9 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kGravity_m_s2 = 9.81;
 constexpr int kCoarseRingPoints = 16;
 constexpr int kHintProbes = 4;  // seal probes tried first around the last broken spot
+// A refined pixel's verdict (LabelSuction): its SuctionFailure in the low bits, and whether
+// the seal and the wrench scores reach 0.5.
+constexpr int kFailureBits = 0x0f, kSealHolds = 0x10, kWrenchHolds = 0x20;
 
 // Unit vector of `v` orthogonal to `n`, or of `fallback` when v is (nearly) parallel to n.
 Eigen::Vector3d TangentOf(const Eigen::Vector3d& n, const Eigen::Vector3d& v,
@@ -78,10 +81,7 @@ SuctionEvaluator::SuctionEvaluator(const SceneGeometry& geometry, const GripperM
     }
   }
   ring_pos_of_k_.assign(k_ring, 0);
-  for (int i = 0; i < k_ring; ++i) {
-    ring_pos_of_k_[ring_k_[i]] = i;
-    ring_order_.push_back(i);
-  }
+  for (int i = 0; i < k_ring; ++i) ring_pos_of_k_[ring_k_[i]] = i;
   const int inner = gripper.suction.inner_rings;
   for (int j = 1; j <= inner; ++j) {
     const double rj = gripper.suction.cup_radius_m * j / (inner + 1);
@@ -92,7 +92,6 @@ SuctionEvaluator::SuctionEvaluator(const SceneGeometry& geometry, const GripperM
       inner_disc_.emplace_back(rj * std::cos(phi), rj * std::sin(phi));
     }
   }
-  for (int i = 0; i < static_cast<int>(inner_disc_.size()); ++i) inner_order_.push_back(i);
   for (const ObjectGeometry& object : geometry.objects) {
     // A closed mesh with positive volume has outward (counter-clockwise) triangles; the
     // convex-hull fallback says the winding cannot be trusted.
@@ -185,35 +184,37 @@ double SuctionEvaluator::SealScore(const Eigen::Vector3d& p, const Eigen::Vector
     if (hint != nullptr) *hint = {kind, index};
     return false;
   };
-  auto lip_pass = [&](const int* pos, size_t count) {
+  // `pos(i)`: the position of the pass's i-th point.
+  auto lip_pass = [&](size_t count, auto pos) {
     scratch->rays.clear();
     for (size_t i = 0; i < count; ++i) {
-      scratch->rays.push_back(make_ray(r * ring_unit_[pos[i]], lip_probe_m));
+      scratch->rays.push_back(make_ray(r * ring_unit_[pos(i)], lip_probe_m));
     }
     geometry_.raycast.IntersectMany(scratch->rays, &scratch->hits, coherent);
     for (size_t i = 0; i < count; ++i) {
       const double z = height(scratch->hits[i]);
-      if (!std::isfinite(z)) return breaks(SealHint::kLip, ring_k_[pos[i]]);
+      if (!std::isfinite(z)) return breaks(SealHint::kLip, ring_k_[pos(i)]);
       z_min = std::min(z_min, z);
       z_max = std::max(z_max, z);
-      if (z_max - z_min >= 2 * tol) return breaks(SealHint::kLip, ring_k_[pos[i]]);
+      if (z_max - z_min >= 2 * tol) return breaks(SealHint::kLip, ring_k_[pos(i)]);
     }
     return true;
   };
   double m = 0.0;
-  auto inner_pass = [&](const int* pos, size_t count) {
+  auto inner_pass = [&](size_t count, auto pos) {
     scratch->rays.clear();
     for (size_t i = 0; i < count; ++i) {
-      scratch->rays.push_back(make_ray(inner_disc_[pos[i]], hole_probe_m));
+      scratch->rays.push_back(make_ray(inner_disc_[pos(i)], hole_probe_m));
     }
     geometry_.raycast.IntersectMany(scratch->rays, &scratch->hits, coherent);
     for (size_t i = 0; i < count; ++i) {
       const double z = height(scratch->hits[i]);
-      if (!std::isfinite(z)) return breaks(SealHint::kInner, pos[i]);
+      if (!std::isfinite(z)) return breaks(SealHint::kInner, static_cast<int>(pos(i)));
       m = std::max(m, z);
     }
     return true;
   };
+  auto in_order = [](size_t first) { return [first](size_t i) { return first + i; }; };
   // The spot that broke the previous seal, and its neighbours, first: a point that breaks
   // this seal too decides it, as the full scan below would. Otherwise the scan runs as
   // always (the lip heights kept here are those of rays it casts again, and the inner
@@ -227,17 +228,17 @@ double SuctionEvaluator::SealScore(const Eigen::Vector3d& p, const Eigen::Vector
       const int index = ((hint->index + j - 1) % n + n) % n;
       probe[j] = lip ? ring_pos_of_k_[index] : index;
     }
-    if (!(lip ? lip_pass(probe, count) : inner_pass(probe, count))) return 0.0;
+    const auto probed = [&probe](size_t i) { return static_cast<size_t>(probe[i]); };
+    if (!(lip ? lip_pass(count, probed) : inner_pass(count, probed))) return 0.0;
     m = 0.0;
     hint->kind = SealHint::kNone;
   }
-  if (!lip_pass(ring_order_.data(), coarse_ring_points_)) return 0.0;
-  if (!lip_pass(ring_order_.data() + coarse_ring_points_,
-                ring_order_.size() - coarse_ring_points_)) {
+  if (!lip_pass(coarse_ring_points_, in_order(0))) return 0.0;
+  if (!lip_pass(ring_unit_.size() - coarse_ring_points_, in_order(coarse_ring_points_))) {
     return 0.0;
   }
   m = std::max(m, z_max - z_min);
-  if (!inner_disc_.empty() && !inner_pass(inner_order_.data(), inner_order_.size())) return 0.0;
+  if (!inner_disc_.empty() && !inner_pass(inner_disc_.size(), in_order(0))) return 0.0;
   *ok = m <= tol;
   return std::clamp(1.0 - m / (2 * tol), 0.0, 1.0);
 }
@@ -396,8 +397,8 @@ void LabelSuction(const SceneGeometry& geometry, const GripperModel& gripper,
     seal.at(u, v) = r.seal_score;
     wrench.at(u, v) = r.wrench_score;
     verdict.at(u, v) =
-        static_cast<uint8_t>(static_cast<int>(r.failure) | (r.seal_score >= 0.5f ? 0x10 : 0) |
-                             (r.wrench_score >= 0.5f ? 0x20 : 0));
+        static_cast<uint8_t>(static_cast<int>(r.failure) | (r.seal_score >= 0.5f ? kSealHolds : 0) |
+                             (r.wrench_score >= 0.5f ? kWrenchHolds : 0));
   };
   const int stride = std::max(1, options.stride);
   // With stride 1, refine_step > 1 evaluates a lattice first and then only the pixels
@@ -447,8 +448,8 @@ void LabelSuction(const SceneGeometry& geometry, const GripperModel& gripper,
           if (u0 == u && v0 == v) continue;
           const uint32_t id = surface.at(u, v).id;
           if (!is_object(id)) continue;
-          const int corner_failure = verdict.at(u0, v0) & 0x0f;
-          const bool wrench_fails = (verdict.at(u0, v0) & 0x20) == 0;
+          const int corner_failure = verdict.at(u0, v0) & kFailureBits;
+          const bool wrench_fails = (verdict.at(u0, v0) & kWrenchHolds) == 0;
           bool agree = u1 < w && v1 < h &&
                        (corner_failure != static_cast<int>(SuctionFailure::kSeal) || wrench_fails);
           const bool proven = label.at(u0, v0) == kLabelFailure;
@@ -462,7 +463,8 @@ void LabelSuction(const SceneGeometry& geometry, const GripperModel& gripper,
                 continue;
               }
               if (proven && !corner) {
-                agree = (verdict.at(cu, cv) & 0x30) == (verdict.at(u0, v0) & 0x30);
+                const int scores = kSealHolds | kWrenchHolds;
+                agree = (verdict.at(cu, cv) & scores) == (verdict.at(u0, v0) & scores);
                 continue;
               }
               agree = label.at(cu, cv) == label.at(u0, v0) && mode.at(cu, cv) == mode.at(u0, v0) &&

@@ -133,12 +133,11 @@ class SuctionEvaluator {
   AnnotateOptions options_;
   Eigen::Matrix3d world_from_bin_rot_;
   Eigen::Vector3d bin_origin_world_;
-  std::vector<Eigen::Vector2d> ring_unit_;     // cos, sin of the lip ring, coarse ones first
-  std::vector<int> ring_k_;                    // ring_unit_[i] is the ring's point ring_k_[i]
-  std::vector<int> ring_pos_of_k_;             // and point k is ring_unit_[ring_pos_of_k_[k]]
-  std::vector<int> ring_order_, inner_order_;  // 0, 1, 2, ...: every lip / inner point
-  int coarse_ring_points_ = 0;                 // the first these many form the early-out pass
-  std::vector<Eigen::Vector2d> inner_disc_;    // inner ring samples, metres in the cup plane
+  std::vector<Eigen::Vector2d> ring_unit_;   // cos, sin of the lip ring, coarse ones first
+  std::vector<int> ring_k_;                  // ring_unit_[i] is the ring's point ring_k_[i]
+  std::vector<int> ring_pos_of_k_;           // and point k is ring_unit_[ring_pos_of_k_[k]]
+  int coarse_ring_points_ = 0;               // the first these many form the early-out pass
+  std::vector<Eigen::Vector2d> inner_disc_;  // inner ring samples, metres in the cup plane
   // Per object: +1 when its mesh winding is trusted (outward), 0 when not (hull fallback).
   std::vector<int> winding_trusted_;
   // True when a ray that hit object `id` met the surface from inside (the ray started
