@@ -290,6 +290,11 @@ class FingerLabeler {
 
  private:
   bool IsObject(uint32_t id) const { return id >= 1 && id <= geometry_.objects.size(); }
+  // Where (pixel slot, angle bin) is in the results: bin-major, so that an angle's task
+  // reads and writes its pixels' results contiguously.
+  size_t ResultIndex(size_t slot, int bin) const {
+    return static_cast<size_t>(bin) * pixels_.size() + slot;
+  }
   uint16_t OwnerOf(const RayHit& hit, const Eigen::Vector3d& p_world) const {
     if (!hit.hit()) return kOwnerNone;
     if (hit.id == kHitTable) return kOwnerTable;
@@ -821,7 +826,7 @@ void FingerLabeler::Evaluate(const AngleTask& task, bool push, const RotatedMaps
   for (const PixelTask& item : task.items) {
     if (!on_lattice_[item.slot]) continue;
     const ObjectPixel& px = pixels_[item.slot];
-    const BinResult& br = (*results)[static_cast<size_t>(item.slot) * kNumAngleBins + item.bin];
+    const BinResult& br = (*results)[ResultIndex(item.slot, item.bin)];
     uint32_t verdict = 1;  // failure (first pass) or no push (push pass)
     if (push) {
       verdict += br.push ? 1 : 0;
@@ -861,7 +866,7 @@ void FingerLabeler::EvaluateItem(const PixelTask& item, double phi, bool push, c
   const double half_w = jaws_.width_m / 2;
   const int nx = r.nx, ny = r.ny;
   const ObjectPixel& px = pixels_[item.slot];
-  BinResult& out = (*results)[static_cast<size_t>(item.slot) * kNumAngleBins + item.bin];
+  BinResult& out = (*results)[ResultIndex(item.slot, item.bin)];
   if (stats != nullptr) stats->candidates += 1;
   if (!holds_[px.id]) return;
   const double X = px.x * cs + px.y * sn, Y = -px.x * sn + px.y * cs;
@@ -1023,7 +1028,7 @@ bool FingerLabeler::CopyFromLattice(const PixelTask& item, bool push, int step,
   if ((code00 >> 8) != ((static_cast<uint32_t>(px.id) << 8) | static_cast<uint32_t>(k + 1))) {
     return false;
   }
-  int8_t& agrees = (*cell_agrees)[(static_cast<size_t>(cv0) * cells_x_ + cu0) * kNumAngleBins + k];
+  int8_t& agrees = (*cell_agrees)[(static_cast<size_t>(k) * cells_y_ + cv0) * cells_x_ + cu0];
   if (agrees < 0) {
     // The four corners must see the object; they and the lattice points of the eight
     // neighbouring cells that see it must agree (a lattice point of the object that this task
@@ -1045,12 +1050,10 @@ bool FingerLabeler::CopyFromLattice(const PixelTask& item, bool push, int step,
   }
   if (!agrees) return false;
   auto lattice = [&](int u, int v) -> const BinResult& {
-    return (
-        *results)[static_cast<size_t>(slot_of_[static_cast<size_t>(v) * w + u]) * kNumAngleBins +
-                  k];
+    return (*results)[ResultIndex(slot_of_[static_cast<size_t>(v) * w + u], k)];
   };
   const BinResult* c00 = &lattice(u0, v0);
-  BinResult& out = (*results)[static_cast<size_t>(item.slot) * kNumAngleBins + k];
+  BinResult& out = (*results)[ResultIndex(item.slot, k)];
   if (push) {
     out.push = c00->push;
     return true;
@@ -1132,7 +1135,7 @@ void FingerLabeler::Run(int threads, int stride_option, ViewRecord* view, Finger
     std::vector<bool> failed(pixels_.size(), true);
     for (size_t s = 0; s < pixels_.size(); ++s) {
       for (int k = 0; k < kNumAngleBins; ++k) {
-        if (results[s * kNumAngleBins + k].quality >= 0.0f) failed[s] = false;
+        if (results[ResultIndex(s, k)].quality >= 0.0f) failed[s] = false;
       }
     }
     for (AngleTask& task : tasks_) {
@@ -1164,17 +1167,17 @@ void FingerLabeler::Run(int threads, int stride_option, ViewRecord* view, Finger
       int best = -1;
       bool any_push = false;
       for (int k = 0; k < kNumAngleBins; ++k) {
-        const BinResult& br = results[s * kNumAngleBins + k];
+        const BinResult& br = results[ResultIndex(s, k)];
         any_push = any_push || br.push;
         if (br.quality < 0.0f) continue;
         bits |= static_cast<uint16_t>(1u << k);
-        if (best < 0 || br.quality > results[s * kNumAngleBins + best].quality) best = k;
+        if (best < 0 || br.quality > results[ResultIndex(s, best)].quality) best = k;
       }
       angles.at(px.u, px.v) = bits;
       label.at(px.u, px.v) = bits != 0 ? kLabelSuccess : kLabelFailure;
       push.at(px.u, px.v) = bits == 0 && any_push ? 1 : 0;
       if (best >= 0) {
-        const BinResult& br = results[s * kNumAngleBins + best];
+        const BinResult& br = results[ResultIndex(s, best)];
         width.at(px.u, px.v) = br.width_m;
         depth.at(px.u, px.v) = br.depth_m;
         angle.at(px.u, px.v) = static_cast<float>(AngleBinCentreRad(best));

@@ -125,9 +125,9 @@ TEST(SweepExact, FrontFacesAreInsetLikeTheCup) {
   }
 }
 
-// Collides() culls with bounds in two frames and tries the caller's hint first; its answer
-// must be the brute-force one (every triangle of the scene against every part), whatever
-// the objects' turns and whatever (stale, skipped) hint it is given.
+// Collides() culls with bounds in three frames (world, mesh, gripper) and tries the caller's hint
+// first; its answer must be the brute-force one (every triangle of the scene against every part),
+// whatever the objects' turns and whatever (stale, skipped) hint it is given.
 TEST(SweepExact, CollidesAgreesWithEveryTriangleTestedWhateverTheHint) {
   TestScene scene;
   RandomStream rng(7, 0, "sweep-test");

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 namespace bingrasp {
 
@@ -194,6 +195,18 @@ struct SweepIndex::Instance {
   const Tree* tree = nullptr;
   Eigen::Matrix3d linear = Eigen::Matrix3d::Identity();  // world_from_mesh
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+  // The tree's bounds in the world (a box holding the rotated box): a query whose parts'
+  // world bounds are apart from it meets none of the instance's triangles.
+  Eigen::Vector3d world_lo = Eigen::Vector3d::Zero(), world_hi = Eigen::Vector3d::Zero();
+
+  void SetWorldBounds() {
+    const Eigen::Vector3d c =
+        linear * ((tree->bounds.min + tree->bounds.max) * 0.5f).cast<double>() + translation;
+    const Eigen::Vector3d e =
+        linear.cwiseAbs() * ((tree->bounds.max - tree->bounds.min) * 0.5f).cast<double>();
+    world_lo = c - e;
+    world_hi = c + e;
+  }
 };
 
 SweepIndex::SweepIndex(const SceneGeometry& geometry) {
@@ -211,6 +224,7 @@ SweepIndex::SweepIndex(const SceneGeometry& geometry) {
     instance.tree = it->second;
     instance.linear = object.world_from_mesh.topLeftCorner<3, 3>();
     instance.translation = object.world_from_mesh.topRightCorner<3, 1>();
+    instance.SetWorldBounds();
     instances_.push_back(instance);
   }
   // Bin and table: already in world coordinates.
@@ -225,6 +239,7 @@ SweepIndex::SweepIndex(const SceneGeometry& geometry) {
   trees_.push_back(std::make_unique<Tree>(world));
   Instance statics;
   statics.tree = trees_.back().get();
+  statics.SetWorldBounds();
   instances_.push_back(statics);
 }
 
@@ -248,6 +263,19 @@ bool SweepIndex::Collides(const Eigen::Matrix3d& world_from_gripper_rot,
   }
   const uint32_t all = n_parts == 32 ? 0xFFFFFFFFu : ((1u << n_parts) - 1);
   const Eigen::Matrix3d gripper_from_world = world_from_gripper_rot.transpose();
+  // All parts' bounds in the world (1 um wider than their rounding can move them): the
+  // instances apart from them are skipped without a look at their trees.
+  Eigen::Vector3d query_lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d query_hi = -query_lo;
+  const Eigen::Matrix3d world_from_gripper_abs = world_from_gripper_rot.cwiseAbs();
+  for (int k = 0; k < n_parts; ++k) {
+    const Eigen::Vector3d c =
+        world_from_gripper_rot * ((part_lo[k] + part_hi[k]) * 0.5) + gripper_origin_world;
+    const Eigen::Vector3d e = world_from_gripper_abs * ((part_hi[k] - part_lo[k]) * 0.5) +
+                              Eigen::Vector3d::Constant(1e-6);
+    query_lo = query_lo.cwiseMin(c - e);
+    query_hi = query_hi.cwiseMax(c + e);
+  }
   // Mesh frame -> gripper frame of an instance: q = A v + t.
   auto to_gripper = [&](const Instance& inst, Eigen::Matrix3d* A, Eigen::Vector3d* t) {
     *A = gripper_from_world * inst.linear;
@@ -280,6 +308,10 @@ bool SweepIndex::Collides(const Eigen::Matrix3d& world_from_gripper_rot,
   for (size_t n = 0; n < instances_.size(); ++n) {
     const Instance& inst = instances_[n];
     if (skip_instance_id != 0 && inst.id == skip_instance_id) continue;
+    if ((query_lo.array() > inst.world_hi.array()).any() ||
+        (query_hi.array() < inst.world_lo.array()).any()) {
+      continue;
+    }
     Eigen::Matrix3d A;
     Eigen::Vector3d t;
     to_gripper(inst, &A, &t);

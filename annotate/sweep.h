@@ -7,7 +7,8 @@
 // meets the cross-section: both are convex, so the test is exact (no rays, no spacing; a
 // post of any thickness inside a swept volume is found). Candidates come from a bounding
 // volume hierarchy per mesh (in the mesh's own frame, so instances share it), culled with
-// the prisms' bounds in the gripper frame and in the mesh's own frame.
+// the prisms' bounds in the world (whole instances), in the gripper frame and in the mesh's
+// own frame.
 #pragma once
 
 #include <Eigen/Core>
