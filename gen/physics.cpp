@@ -320,7 +320,19 @@ void MakeShape(const CollisionModel& model, double scale, Body* body) {
   body->shape = std::move(compound);
 }
 
+// The first draw of a scene's "objects" stream.
+int DrawObjectCount(const ObjectSamplingOptions& object_options, RandomStream* object_rng) {
+  return static_cast<int>(
+      object_rng->UniformInt(object_options.count_min, object_options.count_max));
+}
+
 }  // namespace
+
+int SceneObjectCount(const ObjectSamplingOptions& object_options, uint64_t seed,
+                     int64_t scene_index) {
+  RandomStream object_rng(seed, scene_index, "objects");
+  return DrawObjectCount(object_options, &object_rng);
+}
 
 SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& collision,
                            const BinOptions& bin_options,
@@ -392,8 +404,7 @@ SettledScene SimulateScene(const AssetLibrary& assets, const CollisionLibrary& c
 
   // The objects: count, assets by weight, scale jitter.
   RandomStream object_rng(seed, scene_index, "objects");
-  int count =
-      static_cast<int>(object_rng.UniformInt(object_options.count_min, object_options.count_max));
+  int count = DrawObjectCount(object_options, &object_rng);
   if (start_world_from_object) count = static_cast<int>(start_world_from_object->size());
   double total_weight = 0.0;
   for (const auto& a : assets.assets) total_weight += a.spec.weight;

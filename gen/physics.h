@@ -229,6 +229,11 @@ struct SettledScene {
   bool static_rest = false;   // Bullet's bodies rested through the undamped check
 };
 
+// The number of objects scene `scene_index` of `seed` drops (what SimulateScene draws first),
+// without simulating it: schedulers start the heaviest scenes first.
+int SceneObjectCount(const ObjectSamplingOptions& object_options, uint64_t seed,
+                     int64_t scene_index);
+
 // Samples a bin and objects for (seed, scene_index), drops the objects and simulates until
 // they settle or max_sim_time_s passes. Objects whose centre of mass ends outside the bin's
 // inner box (including on a wall top) are removed, counted, and the rest settled again (a

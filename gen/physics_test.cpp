@@ -476,6 +476,12 @@ TEST(PhysicsTest, SameSeedGivesIdenticalPosesInAnyThreadOtherIndexDiffers) {
   EXPECT_EQ(a.physics.simulated_time_s, b.physics.simulated_time_s);
 
   SettledScene c = SimulateScene(assets, lib, bin, objects, physics, 5, 4);
+  // The count the scheduler orders scenes by (gen_run.cpp) is the one they drop.
+  for (const SettledScene* s : {&a, &c}) {
+    EXPECT_EQ(static_cast<int>(s->objects.size()) + s->physics.removed_objects,
+              SceneObjectCount(objects, 5, s == &a ? 3 : 4));
+  }
+  EXPECT_NE(SceneObjectCount(objects, 5, 3), SceneObjectCount(objects, 5, 4));
   bool differs = c.objects.size() != a.objects.size() || c.bin.inner_size_m != a.bin.inner_size_m;
   for (size_t i = 0; !differs && i < a.objects.size(); ++i) {
     differs = !c.objects[i].world_from_object.isApprox(a.objects[i].world_from_object, 1e-6);

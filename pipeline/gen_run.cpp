@@ -21,6 +21,7 @@
 #include "formats/error.h"
 #include "formats/image_io.h"
 #include "formats/scene_io.h"
+#include "gen/physics.h"
 #include "pipeline/pipeline.h"
 
 namespace bingrasp {
@@ -187,7 +188,20 @@ int RunScenes(const GenCommand& command, GenContext& context, const SceneRange& 
   const std::string scenes_dir = (out / "scenes").string();
   RemoveDeadTemporaries(scenes_dir);
 
-  const std::vector<int64_t> indices = range.Indices();
+  // The heaviest scenes (most objects; ties in index order) start first, so the last to start
+  // are the lightest and the run's end leaves cores idle the least (longest processing time
+  // first). Scene files do not depend on the order.
+  std::vector<int64_t> indices = range.Indices();
+  {
+    std::vector<std::pair<int, int64_t>> by_weight;
+    by_weight.reserve(indices.size());
+    for (int64_t i : indices) {
+      by_weight.emplace_back(
+          -SceneObjectCount(context.config.objects, context.config.dataset.seed, i), i);
+    }
+    std::sort(by_weight.begin(), by_weight.end());
+    for (size_t k = 0; k < indices.size(); ++k) indices[k] = by_weight[k].second;
+  }
   const auto num = static_cast<int64_t>(indices.size());
   const int jobs = ResolveJobs(context.config.dataset.jobs);
   const int threads = static_cast<int>(std::max<int64_t>(1, std::min<int64_t>(jobs, num)));
@@ -205,7 +219,7 @@ int RunScenes(const GenCommand& command, GenContext& context, const SceneRange& 
   } unset{context};
   SceneWriteOptions write_options;
   write_options.deflate_level = context.config.dataset.deflate_level;
-  write_options.compression_threads = 1;  // parallelism comes from one scene per worker
+  write_options.compression_threads = 1;  // parallelism comes from one scene per worker ...
 
   RunLog log(command, num);
   log.Line("bingrasp-gen: " + range.Describe() + " (" + std::to_string(num) + " scenes) into " +
@@ -253,7 +267,9 @@ int RunScenes(const GenCommand& command, GenContext& context, const SceneRange& 
       return;
     }
     double w0 = NowS();
-    WriteScene(scene_path.string(), scene, write_options);
+    SceneWriteOptions write_now = write_options;  // and the cores of workers with no scene left
+    write_now.compression_threads = context.ThreadsNow();
+    WriteScene(scene_path.string(), scene, write_now);
     local.write_s = NowS() - w0;
     if (command.preview) {
       w0 = NowS();

@@ -126,6 +126,12 @@ expect_exit 0 "a run with stderr to a file" gen --out "$tmp/log" --scenes 2 --lo
 expect_in "bingrasp-gen: scene 1: 3 objects, settled" "one line per finished scene"
 expect_in "ETA" "the line gives an ETA"
 grep -q "scene 0:" "$tmp/log.txt" && pass "--log-file gets the lines" || fail "--log-file" "$(cat "$tmp/log.txt")"
+# The heaviest scenes start first: one worker finishes them in order of falling object count.
+expect_exit 0 "a run of scenes with 1 to 6 objects" gen --out "$tmp/order" --scenes 6 --jobs 1 --set "objects.count=[1, 6]" --log-file "$tmp/order.log" --quiet
+counts=$(grep -oE 'scene [0-9]+: [0-9]+ objects' "$tmp/order.log" | awk '{print $3}' | tr '\n' ' ')
+falling=$(tr ' ' '\n' <<<"$counts" | grep . | sort -rn | tr '\n' ' ')
+kinds=$(tr ' ' '\n' <<<"$counts" | grep . | sort -u | wc -l)
+[ "$counts" = "$falling" ] && [ "$kinds" -gt 2 ] && pass "scenes made heaviest first (objects: $counts)" || fail "scene order by object count: $counts" "$(cat "$tmp/order.log")"
 expect_exit 0 "--quiet" gen --out "$tmp/quiet" --scenes 1 --quiet
 [ -z "$out" ] && pass "--quiet prints nothing" || fail "--quiet printed" "$out"
 
