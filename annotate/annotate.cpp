@@ -139,9 +139,31 @@ void AnnotateScene(const SceneGeometry& geometry, const GripperModel& gripper,
     shared_sweep = shared_sweep || (labeler && labeler->uses_sweep_index());
   }
   if (shared_sweep && !scene->views.empty()) index = std::make_unique<SweepIndex>(geometry);
-  for (size_t k = 0; k < scene->views.size(); ++k) {
-    AnnotateView(geometry, gripper, options, threads(), &scene->views[k], index.get(),
-                 primaries != nullptr ? &(*primaries)[k] : nullptr, seconds);
+  const size_t num_views = scene->views.size();
+  auto label = [&](size_t k, int view_threads, std::map<std::string, double>* view_seconds) {
+    AnnotateView(geometry, gripper, options, view_threads, &scene->views[k], index.get(),
+                 primaries != nullptr ? &(*primaries)[k] : nullptr, view_seconds);
+  };
+  for (size_t k = 0; k < num_views;) {
+    const int n = std::max(1, threads());
+    // Several threads: whole views side by side, one thread each, as many as keep them all
+    // busy to the end (one view's stages on all of them idle some in their serial parts and
+    // at the ends of their parallel loops); the views left over get every thread each.
+    const size_t remaining = num_views - k;
+    const size_t side_by_side = n > 1 ? remaining - remaining % n : 0;
+    if (side_by_side == 0) {
+      label(k++, n, seconds);
+      continue;
+    }
+    const int count = static_cast<int>(side_by_side);
+    std::vector<std::map<std::string, double>> view_seconds(count);
+    ParallelFor(count, n, [&](int i) { label(k + i, 1, &view_seconds[i]); });
+    if (seconds != nullptr) {
+      for (const auto& one : view_seconds) {
+        for (const auto& [name, s] : one) (*seconds)[name] += s;
+      }
+    }
+    k += side_by_side;
   }
 }
 

@@ -35,14 +35,17 @@ void AnnotateView(const SceneGeometry& geometry, const GripperModel& gripper,
 // annotate.invalid_depth: ignore on a labelled view: object pixels without sensor depth get
 // suction and finger label 255 (and no mode, angles or push). AnnotateView calls it.
 void IgnoreInvalidDepth(ViewRecord* view);
-// AnnotateView for every view of `scene` (geometry built once from it, reused per view).
+// AnnotateView for every view of `scene` (geometry built once from it, reused per view); with
+// threads > 1, views side by side, one thread each.
 // `primaries`: one per view from RenderView (moved from), or null.
 void AnnotateScene(const SceneGeometry& geometry, const GripperModel& gripper,
                    const AnnotateOptions& options, int threads, SceneRecord* scene,
                    std::vector<PrimaryCast>* primaries = nullptr,
                    std::map<std::string, double>* seconds = nullptr);
 // As above, with the thread count asked for before each view (a run's idle cores may join;
-// the labels do not depend on it).
+// the labels do not depend on it). With more than one thread, the remaining views are
+// labelled side by side, one thread each, as many as keep every thread busy to the end;
+// the views left over (fewer than the threads) get all threads each.
 void AnnotateScene(const SceneGeometry& geometry, const GripperModel& gripper,
                    const AnnotateOptions& options, const std::function<int()>& threads,
                    SceneRecord* scene, std::vector<PrimaryCast>* primaries = nullptr,

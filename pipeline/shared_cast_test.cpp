@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <functional>
+#include <map>
 
 #include "annotate/annotate.h"
 #include "annotate/suction.h"
@@ -97,6 +99,71 @@ TEST(SharedCast, LabelsComeFromTheRenderedHitsLabelZeroExactlyWhereInstanceIsZer
     }
     EXPECT_GT(checked, 100);
   }
+}
+
+// AnnotateScene labels views side by side when it has several threads (one thread each, the
+// views left over on all of them) and keeps its primaries per view: every map is the same
+// bytes as one view after the other on one thread, whatever the thread count does meanwhile.
+TEST(SharedCast, ViewsSideBySideLabelLikeOneAfterTheOther) {
+  TestScene scene;
+  scene.Add("ball", MakeSphere(0.03, 24, 48), 0.1, Translation(-0.05, 0.0, 0.03));
+  scene.Add("can", MakeCylinder(0.025, 0.1, 40), 0.2, Translation(0.06, 0.02, 0.0));
+  scene.Add("box", MakeBox({0.05, 0.04, 0.03}), 0.1, Translation(0.0, -0.07, 0.015));
+  const SceneGeometry& g = scene.Build();
+  RenderOptions render;
+  const RenderAppearance appearance = SampleAppearance(g, render, 5, 0);
+  SensorOptions sensor;
+  std::vector<ViewPose> poses = GrazingPoses();
+  for (const ViewPose& pose : GrazingPoses()) poses.push_back(pose);  // 6 views
+  SceneRecord rendered;
+  std::vector<PrimaryCast> primaries(poses.size());
+  for (size_t k = 0; k < poses.size(); ++k) {
+    ViewRecord view;
+    RenderView(g, appearance, poses[k], render, sensor, 5, 0, static_cast<int>(k), 2, &view,
+               nullptr, &primaries[k]);
+    rendered.views.push_back(view);
+  }
+  SceneRecord one = rendered;
+  std::vector<PrimaryCast> one_primaries = primaries;
+  std::map<std::string, double> one_seconds;
+  AnnotateScene(g, GripperModel(), AnnotateOptions(), 1, &one, &one_primaries, &one_seconds);
+  // 2 threads: 6 views side by side; 4 threads: 4 side by side, 2 left over on 4 threads each;
+  // a count that grows from 1 (as a run's idle workers join): 1 view alone, then the rest.
+  int asked = 0;
+  const std::vector<std::function<int()>> counts = {[] { return 2; }, [] { return 4; },
+                                                    [&asked] { return asked++ == 0 ? 1 : 3; }};
+  for (size_t c = 0; c < counts.size(); ++c) {
+    SceneRecord many = rendered;
+    std::vector<PrimaryCast> many_primaries = primaries;
+    std::map<std::string, double> many_seconds;
+    AnnotateScene(g, GripperModel(), AnnotateOptions(), counts[c], &many, &many_primaries,
+                  &many_seconds);
+    ASSERT_EQ(many.views.size(), one.views.size());
+    for (size_t k = 0; k < one.views.size(); ++k) {
+      const ViewRecord& a = one.views[k];
+      const ViewRecord& b = many.views[k];
+      EXPECT_EQ(a.labels_u8.size(), b.labels_u8.size());
+      for (const auto& [name, map] : a.labels_u8) {
+        EXPECT_EQ(map.data, b.labels_u8.at(name).data) << name << ", view " << k << ", case " << c;
+      }
+      for (const auto& [name, map] : a.labels_u16) {
+        EXPECT_EQ(map.data, b.labels_u16.at(name).data) << name << ", view " << k;
+      }
+      for (const auto& [name, map] : a.scores) {
+        EXPECT_EQ(map.data, b.scores.at(name).data) << name << ", view " << k;
+      }
+      EXPECT_EQ(a.normals.data, b.normals.data) << "view " << k;
+    }
+    // Every labeler's time is counted, from every view.
+    for (const char* name : {"finger", "suction", "region", "normals"}) {
+      EXPECT_GT(many_seconds[name], 0.0) << name;
+    }
+  }
+  int success = 0;
+  for (const ViewRecord& v : one.views) {
+    for (uint8_t l : v.labels_u8.at("suction").data) success += l == kLabelSuccess;
+  }
+  EXPECT_GT(success, 1000);
 }
 
 }  // namespace
