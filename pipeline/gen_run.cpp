@@ -191,7 +191,11 @@ int RunScenes(const GenCommand& command, GenContext& context, const SceneRange& 
   // The heaviest scenes (most objects; ties in index order) start first, so the last to start
   // are the lightest and the run's end leaves cores idle the least (longest processing time
   // first). Scene files do not depend on the order.
+  // The ETA counts the objects left (+ 1 per scene) at the rate they are being made, so
+  // that it does not read high while the heavy scenes go first.
   std::vector<int64_t> indices = range.Indices();
+  std::vector<int64_t> weights(indices.size());
+  int64_t total_weight = 0;
   {
     std::vector<std::pair<int, int64_t>> by_weight;
     by_weight.reserve(indices.size());
@@ -200,7 +204,11 @@ int RunScenes(const GenCommand& command, GenContext& context, const SceneRange& 
           -SceneObjectCount(context.config.objects, context.config.dataset.seed, i), i);
     }
     std::sort(by_weight.begin(), by_weight.end());
-    for (size_t k = 0; k < indices.size(); ++k) indices[k] = by_weight[k].second;
+    for (size_t k = 0; k < indices.size(); ++k) {
+      indices[k] = by_weight[k].second;
+      weights[k] = 1 - by_weight[k].first;
+      total_weight += weights[k];
+    }
   }
   const auto num = static_cast<int64_t>(indices.size());
   const int jobs = ResolveJobs(context.config.dataset.jobs);
@@ -229,13 +237,16 @@ int RunScenes(const GenCommand& command, GenContext& context, const SceneRange& 
   std::mutex mutex;  // guards tally and times
   RunTally tally;
   int64_t finished = 0;
+  int64_t made_weight = 0, done_weight = 0;  // of the scenes made; of all no longer pending
   const double loop_start_s = NowS();
   std::exception_ptr error;
-  auto make_one = [&](int64_t scene_index) {
+  auto make_one = [&](int64_t k) {
+    const int64_t scene_index = indices[k];
     // Another live run making this scene holds its lock: leave it to that run.
     if (!lock->TryLock(DatasetLock::SceneSlot(scene_index), true)) {
       std::lock_guard<std::mutex> guard(mutex);
       ++tally.skipped_busy;
+      done_weight += weights[k];
       return;
     }
     ScopedSlot hold(lock, DatasetLock::SceneSlot(scene_index));
@@ -245,6 +256,7 @@ int RunScenes(const GenCommand& command, GenContext& context, const SceneRange& 
     if (SceneIsDone(scene_path.string(), context, scene_index)) {
       std::lock_guard<std::mutex> guard(mutex);
       ++tally.skipped_done;
+      done_weight += weights[k];
       return;
     }
     const fs::path marker = out / FailedMarkerName(scene_index);
@@ -264,6 +276,7 @@ int RunScenes(const GenCommand& command, GenContext& context, const SceneRange& 
       log.Line("bingrasp-gen: scene " + std::to_string(scene_index) + " FAILED: " + e.what(), true);
       std::lock_guard<std::mutex> guard(mutex);
       ++tally.failed;
+      done_weight += weights[k];
       return;
     }
     double w0 = NowS();
@@ -286,17 +299,22 @@ int RunScenes(const GenCommand& command, GenContext& context, const SceneRange& 
     tally.max_float_m = std::max(tally.max_float_m, scene.physics.max_float_m);
     tally.sim_time_s += scene.physics.simulated_time_s;
     ++finished;
+    made_weight += weights[k];
+    done_weight += weights[k];
     const double elapsed_s = NowS() - loop_start_s;
     const double rate = elapsed_s > 0 ? tally.made / elapsed_s : 0.0;
+    const double weight_rate = elapsed_s > 0 ? made_weight / elapsed_s : 0.0;
     const int64_t left = num - finished - tally.skipped_done - tally.skipped_busy - tally.failed;
     char line[256];
-    std::snprintf(line, sizeof(line),
-                  "bingrasp-gen: scene %lld: %zu objects, %s, %.1f s; %lld/%lld done, "
-                  "%.3f scenes/s, ETA %s, RSS %.0f MiB",
-                  static_cast<long long>(scene_index), scene.objects.size(),
-                  scene.physics.settled ? "settled" : "NOT settled", NowS() - s0,
-                  static_cast<long long>(num - left), static_cast<long long>(num), rate,
-                  rate > 0 ? FormatDuration(left / rate).c_str() : "?", ResidentMiB());
+    std::snprintf(
+        line, sizeof(line),
+        "bingrasp-gen: scene %lld: %zu objects, %s, %.1f s; %lld/%lld done, "
+        "%.3f scenes/s, ETA %s, RSS %.0f MiB",
+        static_cast<long long>(scene_index), scene.objects.size(),
+        scene.physics.settled ? "settled" : "NOT settled", NowS() - s0,
+        static_cast<long long>(num - left), static_cast<long long>(num), rate,
+        weight_rate > 0 ? FormatDuration((total_weight - done_weight) / weight_rate).c_str() : "?",
+        ResidentMiB());
     log.Line(line);
     char extra[96];
     std::snprintf(extra, sizeof(extra), "%lld settled, %.1f views/s",
@@ -306,7 +324,7 @@ int RunScenes(const GenCommand& command, GenContext& context, const SceneRange& 
   };
   auto worker = [&]() {
     try {
-      for (int64_t k = next++; k < num; k = next++) make_one(indices[k]);
+      for (int64_t k = next++; k < num; k = next++) make_one(k);
     } catch (...) {
       std::lock_guard<std::mutex> guard(mutex);
       if (!error) error = std::current_exception();
