@@ -203,6 +203,41 @@ TEST(SweepExact, CollidesAgreesWithEveryTriangleTestedWhateverTheHint) {
   EXPECT_GT(hinted_answers, 0);
 }
 
+// Triangles whose gaps shrink geometrically make the surface-area split peel them off a few
+// at a time; the tree stays within the traversal's stack anyway (a deeper one would drop
+// nodes, and collisions with them), and Collides still finds each triangle.
+TEST(SweepExact, TreesStayWithinTheTraversalStackOnGeometricallySpacedTriangles) {
+  TriangleMesh mesh;
+  const int n = 160;
+  for (int k = 0; k < n; ++k) {
+    const float x = 0.2f * std::pow(0.6f, static_cast<float>(k));
+    const int v = static_cast<int>(mesh.positions_m.size());
+    mesh.positions_m.push_back({x, 0.0f, 0.0f});
+    mesh.positions_m.push_back({x * 1.01f, 0.0f, 0.0f});
+    mesh.positions_m.push_back({x, 0.01f * x, 0.01f * x});
+    mesh.triangles.push_back({v, v + 1, v + 2});
+  }
+  TestScene scene;
+  scene.Add("comb", mesh, 0.1, Translation(0, 0, 0.05));
+  const SceneGeometry& g = scene.Build();
+  const SweepIndex index(g);
+  EXPECT_LT(index.MaxTreeDepth(), SweepIndex::TraversalStackDepth());
+  EXPECT_GT(index.MaxTreeDepth(), 20);  // a median split would stop at 6
+  // A disc part around each triangle in turn (gripper frame = world, origin at it): only the
+  // bin-free slab around z = 0.05 is swept, so a hit is the triangle's.
+  SweptPart disc;
+  disc.shape = SweptPart::Shape::kDisc;
+  disc.radius = 2e-6;
+  disc.z0 = -1e-6;
+  disc.z1 = 1e-6;
+  int found = 0;
+  for (int k = 0; k < n; k += 7) {
+    const double x = 0.2 * std::pow(0.6, k);
+    found += index.Collides(Eigen::Matrix3d::Identity(), {x + 2e-6, 1e-6, 0.05 + 1e-6}, {disc});
+  }
+  EXPECT_EQ(found, (n + 6) / 7);
+}
+
 // Which probes go to Embree as coherent packets follows the target mesh's triangle size
 // at its world scale (scene_geometry.h): a 10 cm cube's 12 triangles are coarse; the same
 // cube scaled to 2 mm has triangles of 2 mm^2, like a scan's.

@@ -12,6 +12,9 @@ namespace {
 constexpr int kLeafTriangles = 4;
 constexpr int kMaxParts = 32;  // part masks are 32-bit
 constexpr int kStackDepth = 96;
+// Below this depth the tree splits at the median (depth <= kMaxSahDepth + log2 of the
+// triangles, well inside the traversal's stack of kStackDepth).
+constexpr int kMaxSahDepth = 40;
 
 struct Box3 {
   Eigen::Vector3f min = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity());
@@ -138,6 +141,7 @@ struct SweepIndex::Tree {
   std::vector<Node> nodes;
   std::vector<std::array<Eigen::Vector3f, 3>> triangles;
   Box3 bounds;
+  int depth = 0;  // of the deepest leaf (root: 0)
 
   explicit Tree(const TriangleMesh& mesh) {
     const size_t n = mesh.triangles.size();
@@ -154,13 +158,14 @@ struct SweepIndex::Tree {
     }
     nodes.reserve(2 * n / kLeafTriangles + 2);
     nodes.emplace_back();
-    Build(0, 0, static_cast<int>(n), tris, centroid, &order);
+    Build(0, 0, static_cast<int>(n), 0, tris, centroid, &order);
     triangles.reserve(n);
     for (int i : order) triangles.push_back(tris[i]);
     bounds = nodes[0].box;
   }
 
-  void Build(int node, int begin, int end, const std::vector<std::array<Eigen::Vector3f, 3>>& tris,
+  void Build(int node, int begin, int end, int depth,
+             const std::vector<std::array<Eigen::Vector3f, 3>>& tris,
              const std::vector<Eigen::Vector3f>& centroid, std::vector<int>* order) {
     Box3 box, cbox;
     for (int i = begin; i < end; ++i) {
@@ -168,25 +173,79 @@ struct SweepIndex::Tree {
       cbox.Add(centroid[(*order)[i]]);
     }
     nodes[node].box = box;
+    this->depth = std::max(this->depth, depth);
     if (end - begin <= kLeafTriangles) {
       nodes[node].first = begin;
       nodes[node].count = end - begin;
       return;
     }
+    // The split: binned surface-area heuristic over the centroids' widest axis (fewer nodes
+    // overlap a query's prisms than with a median split); the median where the centroids
+    // fall in one bin.
     int axis = 0;
     const Eigen::Vector3f extent = cbox.max - cbox.min;
     if (extent.y() > extent[axis]) axis = 1;
     if (extent.z() > extent[axis]) axis = 2;
-    const int mid = (begin + end) / 2;
-    std::nth_element(order->begin() + begin, order->begin() + mid, order->begin() + end,
-                     [&](int x, int y) { return centroid[x][axis] < centroid[y][axis]; });
+    int mid = -1;
+    if (extent[axis] > 0.0f && depth < kMaxSahDepth) {
+      constexpr int kBins = 16;
+      const float scale = kBins / extent[axis];
+      auto bin_of = [&](int t) {
+        return std::min(kBins - 1, static_cast<int>((centroid[t][axis] - cbox.min[axis]) * scale));
+      };
+      std::array<Box3, kBins> bin_box;
+      std::array<int, kBins> bin_count{};
+      for (int i = begin; i < end; ++i) {
+        const int t = (*order)[i], b = bin_of(t);
+        for (const Eigen::Vector3f& p : tris[t]) bin_box[b].Add(p);
+        ++bin_count[b];
+      }
+      auto area = [](const Box3& b) {
+        const Eigen::Vector3f d = (b.max - b.min).cwiseMax(0.0f);
+        return d.x() * d.y() + d.y() * d.z() + d.z() * d.x();
+      };
+      // right_area[k], right_count[k]: bins k ... kBins - 1.
+      std::array<float, kBins> right_area{};
+      std::array<int, kBins> right_count{};
+      Box3 acc;
+      int count = 0;
+      for (int k = kBins - 1; k > 0; --k) {
+        acc.Add(bin_box[k]);
+        count += bin_count[k];
+        right_area[k] = area(acc);
+        right_count[k] = count;
+      }
+      Box3 left_box;
+      int left_count = 0, best_k = -1;
+      float best_cost = std::numeric_limits<float>::infinity();
+      for (int k = 1; k < kBins; ++k) {  // bins [0, k) left
+        left_box.Add(bin_box[k - 1]);
+        left_count += bin_count[k - 1];
+        if (left_count == 0 || right_count[k] == 0) continue;
+        const float cost = area(left_box) * left_count + right_area[k] * right_count[k];
+        if (cost < best_cost) {
+          best_cost = cost;
+          best_k = k;
+        }
+      }
+      if (best_k > 0) {
+        mid = static_cast<int>(std::partition(order->begin() + begin, order->begin() + end,
+                                              [&](int t) { return bin_of(t) < best_k; }) -
+                               order->begin());
+      }
+    }
+    if (mid <= begin || mid >= end) {
+      mid = (begin + end) / 2;
+      std::nth_element(order->begin() + begin, order->begin() + mid, order->begin() + end,
+                       [&](int x, int y) { return centroid[x][axis] < centroid[y][axis]; });
+    }
     const int left = static_cast<int>(nodes.size());
     nodes.emplace_back();
     nodes.emplace_back();
     nodes[node].first = left;
     nodes[node].count = 0;
-    Build(left, begin, mid, tris, centroid, order);
-    Build(left + 1, mid, end, tris, centroid, order);
+    Build(left, begin, mid, depth + 1, tris, centroid, order);
+    Build(left + 1, mid, end, depth + 1, tris, centroid, order);
   }
 };
 
@@ -244,6 +303,14 @@ SweepIndex::SweepIndex(const SceneGeometry& geometry) {
 }
 
 SweepIndex::~SweepIndex() = default;
+
+int SweepIndex::MaxTreeDepth() const {
+  int depth = 0;
+  for (const auto& tree : trees_) depth = std::max(depth, tree->depth);
+  return depth;
+}
+
+int SweepIndex::TraversalStackDepth() { return kStackDepth; }
 
 bool SweepIndex::Collides(const Eigen::Matrix3d& world_from_gripper_rot,
                           const Eigen::Vector3d& gripper_origin_world,

@@ -56,6 +56,11 @@ class SweepIndex {
                 const Eigen::Vector3d& gripper_origin_world, const std::vector<SweptPart>& parts,
                 uint32_t skip_instance_id = 0, SweepHint* hint = nullptr) const;
 
+  // The deepest leaf of the scene's trees, and how deep a tree the traversal's fixed stack
+  // holds (tests: the split heuristic must not build deeper ones).
+  int MaxTreeDepth() const;
+  static int TraversalStackDepth();
+
   struct Tree;
 
  private:
