@@ -12,7 +12,7 @@ namespace {
 constexpr int kLeafTriangles = 4;
 constexpr int kMaxParts = 32;  // part masks are 32-bit
 constexpr int kStackDepth = 96;
-// Below this depth the tree splits at the median (depth <= kMaxSahDepth + log2 of the
+// From this depth down the tree splits at the median (so depth <= kMaxSahDepth + log2 of the
 // triangles, well inside the traversal's stack of kStackDepth).
 constexpr int kMaxSahDepth = 40;
 
@@ -259,10 +259,10 @@ struct SweepIndex::Instance {
   Eigen::Vector3d world_lo = Eigen::Vector3d::Zero(), world_hi = Eigen::Vector3d::Zero();
 
   void SetWorldBounds() {
-    const Eigen::Vector3d c =
-        linear * ((tree->bounds.min + tree->bounds.max) * 0.5f).cast<double>() + translation;
-    const Eigen::Vector3d e =
-        linear.cwiseAbs() * ((tree->bounds.max - tree->bounds.min) * 0.5f).cast<double>();
+    const Eigen::Vector3d lo = tree->bounds.min.cast<double>(),
+                          hi = tree->bounds.max.cast<double>();
+    const Eigen::Vector3d c = linear * ((lo + hi) * 0.5) + translation;
+    const Eigen::Vector3d e = linear.cwiseAbs() * ((hi - lo) * 0.5);
     world_lo = c - e;
     world_hi = c + e;
   }
