@@ -62,6 +62,7 @@ SuctionEvaluator::SuctionEvaluator(const SceneGeometry& geometry, const GripperM
                                    const AnnotateOptions& options, const SweepIndex* index)
     : geometry_(geometry), gripper_(gripper), options_(options), sweep_index_(index) {
   world_from_bin_rot_ = geometry.bin.world_from_bin.topLeftCorner<3, 3>();
+  cos_max_approach_ = std::cos(gripper.suction.max_approach_angle_deg * kPi / 180.0);
   bin_origin_world_ = geometry.bin.world_from_bin.topRightCorner<3, 1>();
   const int k_ring = gripper.suction.ring_points;
   // Coarse points (every k_ring / 16-th) first: most failing pixels fail on them.
@@ -109,6 +110,31 @@ SuctionEvaluator::SuctionEvaluator(const SceneGeometry& geometry, const GripperM
   plain_sweep_ = shape->SuctionSweep(gripper, false, false);
   avoidance_sweep_ = shape->SuctionSweep(gripper, true, false);
   cup_sweep_ = shape->SuctionSweep(gripper, false, true);
+}
+
+bool SuctionEvaluator::Reaches(const Eigen::Vector3d& approach,
+                               const Eigen::Vector3d& reference) const {
+  return approach.dot(reference) >= cos_max_approach_ - 1e-12;
+}
+
+bool SuctionEvaluator::AvoidanceSucceeds(const Eigen::Vector3d& p, uint32_t id,
+                                         const Eigen::Vector3d& reference_approach_world,
+                                         Scratch* scratch, float* seal_score,
+                                         float* wrench_score) const {
+  const Eigen::Matrix3d frame = AvoidanceFrame(p);
+  const Eigen::Vector3d down = frame.col(2);
+  if (!Reaches(down, reference_approach_world)) return false;
+  bool wrench_ok = false, seal_ok = false;
+  const double wrench = WrenchScore(p, down, id, &wrench_ok);
+  if (!wrench_ok) return false;
+  // The sweep before the seal: it usually fails in clutter, and costs less than the seal's
+  // rays.
+  if (!CollisionFree(p, frame, avoidance_sweep_, &scratch->avoidance_hint)) return false;
+  const double seal = SealScore(p, down, id, &seal_ok, scratch, &scratch->avoidance_seal_hint);
+  if (!seal_ok) return false;
+  if (seal_score != nullptr) *seal_score = static_cast<float>(seal);
+  if (wrench_score != nullptr) *wrench_score = static_cast<float>(wrench);
+  return true;
 }
 
 bool SuctionEvaluator::HitFromInside(const RayHit& hit) const {
@@ -282,15 +308,13 @@ SuctionResult SuctionEvaluator::Evaluate(const Eigen::Vector3d& p, const Eigen::
                                          Scratch* scratch) const {
   SuctionResult result;
   if (id == kHitNone || id > geometry_.objects.size()) return result;
-  const double cos_max = std::cos(gripper_.suction.max_approach_angle_deg * kPi / 180.0);
   result.label = kLabelFailure;
   const Eigen::Vector3d approach = -n.normalized();
   bool wrench_ok = false, seal_ok = false;
   result.wrench_score = static_cast<float>(WrenchScore(p, approach, id, &wrench_ok));
   result.seal_score =
       static_cast<float>(SealScore(p, approach, id, &seal_ok, scratch, &scratch->plain_seal_hint));
-  const bool reach_ok = approach.dot(reference_approach_world) >= cos_max - 1e-12;
-  if (!reach_ok) {
+  if (!Reaches(approach, reference_approach_world)) {
     result.failure = SuctionFailure::kReach;
     return result;
   }
@@ -318,25 +342,15 @@ SuctionResult SuctionEvaluator::Evaluate(const Eigen::Vector3d& p, const Eigen::
     result.plain_collision_free = true;
     return result;
   }
+  // The collision-avoidance configuration; failing leaves the plain collision verdict.
   result.failure = SuctionFailure::kCollision;
-  // Collision-avoidance configuration: vertical approach, flat side to the nearest wall.
-  const Eigen::Matrix3d frame = AvoidanceFrame(p);
-  const Eigen::Vector3d down = frame.col(2);
-  if (down.dot(reference_approach_world) < cos_max - 1e-12) return result;
-  bool avoid_wrench_ok = false, avoid_seal_ok = false;
-  const double avoid_wrench = WrenchScore(p, down, id, &avoid_wrench_ok);
-  if (!avoid_wrench_ok) return result;
-  // Either failing leaves the plain collision verdict: the sweep first (it usually fails in
-  // clutter, and costs less than the seal's rays).
-  if (!CollisionFree(p, frame, avoidance_sweep_, &scratch->avoidance_hint)) return result;
-  const double avoid_seal =
-      SealScore(p, down, id, &avoid_seal_ok, scratch, &scratch->avoidance_seal_hint);
-  if (!avoid_seal_ok) return result;
+  if (!AvoidanceSucceeds(p, id, reference_approach_world, scratch, &result.seal_score,
+                         &result.wrench_score)) {
+    return result;
+  }
   result.label = kLabelSuccess;
   result.mode = kSuctionModeAvoidance;
   result.failure = SuctionFailure::kNone;
-  result.seal_score = static_cast<float>(avoid_seal);
-  result.wrench_score = static_cast<float>(avoid_wrench);
   return result;
 }
 
@@ -348,22 +362,13 @@ bool SuctionEvaluator::FailsWhateverTheSeal(const Eigen::Vector3d& p, const Eige
   // Evaluate()'s flow with the plain seal left open: reach and wrench fail it whatever the
   // seal says; past them, only a collision-free plain sweep (seal held) or the avoidance
   // configuration can succeed.
-  const double cos_max = std::cos(gripper_.suction.max_approach_angle_deg * kPi / 180.0);
   const Eigen::Vector3d approach = -n.normalized();
-  if (approach.dot(reference_approach_world) < cos_max - 1e-12) return true;
+  if (!Reaches(approach, reference_approach_world)) return true;
   bool wrench_ok = false;
   WrenchScore(p, approach, id, &wrench_ok);
   if (!wrench_ok) return true;
   if (CollisionFree(p, PlainFrame(approach), plain_sweep_, &scratch->plain_hint)) return false;
-  const Eigen::Matrix3d frame = AvoidanceFrame(p);
-  const Eigen::Vector3d down = frame.col(2);
-  if (down.dot(reference_approach_world) < cos_max - 1e-12) return true;
-  bool avoid_wrench_ok = false, avoid_seal_ok = false;
-  WrenchScore(p, down, id, &avoid_wrench_ok);
-  if (!avoid_wrench_ok) return true;
-  if (!CollisionFree(p, frame, avoidance_sweep_, &scratch->avoidance_hint)) return true;
-  SealScore(p, down, id, &avoid_seal_ok, scratch, &scratch->avoidance_seal_hint);
-  return !avoid_seal_ok;
+  return !AvoidanceSucceeds(p, id, reference_approach_world, scratch, nullptr, nullptr);
 }
 
 void LabelSuction(const SceneGeometry& geometry, const GripperModel& gripper,

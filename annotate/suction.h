@@ -143,6 +143,16 @@ class SuctionEvaluator {
   // True when a ray that hit object `id` met the surface from inside (the ray started
   // inside the object: the surface there lies above the ray's start).
   bool HitFromInside(const RayHit& hit) const;
+  // Whether an approach (unit, into the object) lies within max_approach_angle_deg of the
+  // reference axis.
+  bool Reaches(const Eigen::Vector3d& approach, const Eigen::Vector3d& reference) const;
+  // The collision-avoidance configuration at p (vertical, flat side to the nearest wall):
+  // reach, wrench, sweep, then its seal. True when all hold; then *seal_score and
+  // *wrench_score (when not null) get its scores.
+  bool AvoidanceSucceeds(const Eigen::Vector3d& p, uint32_t id,
+                         const Eigen::Vector3d& reference_approach_world, Scratch* scratch,
+                         float* seal_score, float* wrench_score) const;
+  double cos_max_approach_ = 1.0;  // cos of max_approach_angle_deg
   const SweepIndex* sweep_index_ = nullptr;
   std::unique_ptr<SweepIndex> owned_index_;
   std::vector<SweptPart> plain_sweep_;

@@ -225,9 +225,6 @@ int RunScenes(const GenCommand& command, GenContext& context, const SceneRange& 
     GenContext& c;
     ~Unset() { c.idle_workers = nullptr; }
   } unset{context};
-  SceneWriteOptions write_options;
-  write_options.deflate_level = context.config.dataset.deflate_level;
-  write_options.compression_threads = 1;  // parallelism comes from one scene per worker ...
 
   RunLog log(command, num);
   log.Line("bingrasp-gen: " + range.Describe() + " (" + std::to_string(num) + " scenes) into " +
@@ -280,9 +277,12 @@ int RunScenes(const GenCommand& command, GenContext& context, const SceneRange& 
       return;
     }
     double w0 = NowS();
-    SceneWriteOptions write_now = write_options;  // and the cores of workers with no scene left
-    write_now.compression_threads = context.ThreadsNow();
-    WriteScene(scene_path.string(), scene, write_now);
+    // Compression on one thread while every worker has a scene; with the cores of those with
+    // none left too.
+    SceneWriteOptions write_options;
+    write_options.deflate_level = context.config.dataset.deflate_level;
+    write_options.compression_threads = context.ThreadsNow();
+    WriteScene(scene_path.string(), scene, write_options);
     local.write_s = NowS() - w0;
     if (command.preview) {
       w0 = NowS();
