@@ -55,6 +55,7 @@ struct SurfaceQuery::Impl {
   std::vector<Eigen::Vector3f> positions;
   std::vector<Eigen::Vector3i> triangles;
   Eigen::Vector3f lo, hi;
+  float box_margin_m = 0.0f;  // Distance(): slack on the box as a bound of the surface
 };
 
 namespace {
@@ -92,6 +93,8 @@ SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh) : impl_(new Impl) {
   impl_->triangles = mesh.triangles;
   impl_->lo = mesh.bbox_min_m();
   impl_->hi = mesh.bbox_max_m();
+  impl_->box_margin_m =
+      1e-6f * (1.0f + impl_->lo.cwiseAbs().cwiseMax(impl_->hi.cwiseAbs()).maxCoeff());
   RTCDevice device = SharedDevice();
   RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
   auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
@@ -128,6 +131,14 @@ SurfaceQuery::~SurfaceQuery() {
 
 float SurfaceQuery::Distance(const Eigen::Vector3f& p, float max_distance_m,
                              Eigen::Vector3f* closest) const {
+  // Nothing of the surface is nearer than its bounding box: a point at least max_distance_m
+  // from the box finds nothing (the margin covers the float rounding of closest points, a
+  // few ulps of the coordinates), without a BVH query.
+  const Eigen::Vector3f outside =
+      (impl_->lo - p).cwiseMax(p - impl_->hi).cwiseMax(Eigen::Vector3f::Zero());
+  if (outside.norm() >= max_distance_m + impl_->box_margin_m) {
+    return std::numeric_limits<float>::infinity();
+  }
   RTCPointQuery query;
   query.x = p.x();
   query.y = p.y();

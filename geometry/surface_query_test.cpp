@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <random>
 
 #include "formats/primitives.h"
 
@@ -26,6 +28,41 @@ TEST(SurfaceQueryTest, DistanceAndInsideOfABoxAndASphere) {
     EXPECT_EQ(sphere.Inside(p), r < 0.05f) << r;
     EXPECT_NEAR(sphere.Distance(p, 1.0f), std::abs(0.05f - r), 2e-4) << r;
   }
+}
+
+// Distance() skips the BVH where the bounding box alone is beyond the radius: whatever the
+// radius, it answers as the unbounded query does (the same point, bit for bit, when it is
+// within the radius; +inf otherwise), also for points facing a box face, where the box is
+// the surface itself and the radius is within float rounding of the distance.
+TEST(SurfaceQueryTest, BoundedDistanceIsTheUnboundedOneWithinTheRadius) {
+  const float inf = std::numeric_limits<float>::infinity();
+  SurfaceQuery box(MakeBox({0.2, 0.1, 0.05}));
+  SurfaceQuery sphere(MakeSphere(0.05, 24, 48));
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> coord(-0.2f, 0.2f), scale(0.5f, 1.5f);
+  int within = 0, beyond = 0;
+  for (const SurfaceQuery* s : {&box, &sphere}) {
+    for (int k = 0; k < 2000; ++k) {
+      Eigen::Vector3f p(coord(rng), coord(rng), coord(rng));
+      if (k % 4 == 0) p = {0.1f + std::abs(coord(rng)), 0.3f * coord(rng), 0.1f * coord(rng)};
+      Eigen::Vector3f closest_all, closest;
+      const float d = s->Distance(p, inf, &closest_all);
+      ASSERT_TRUE(std::isfinite(d));
+      for (float r : {d * scale(rng), std::nextafter(d, inf), d, std::nextafter(d, 0.0f)}) {
+        const float got = s->Distance(p, r, &closest);
+        if (d < r) {
+          ++within;
+          EXPECT_EQ(got, d) << p.transpose() << " r " << r;
+          EXPECT_EQ(closest, closest_all);
+        } else {
+          ++beyond;
+          EXPECT_TRUE(std::isinf(got)) << p.transpose() << " r " << r << " got " << got;
+        }
+      }
+    }
+  }
+  EXPECT_GT(within, 4000);
+  EXPECT_GT(beyond, 4000);
 }
 
 }  // namespace
