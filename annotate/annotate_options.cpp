@@ -23,6 +23,9 @@ void FingerLabelOptions::Declare(OptionTable* t) {
          "with stride 1: evaluate every refine_step-th pixel, then exactly wherever the lattice "
          "around a cell disagrees in any bin's verdict (1 = every pixel exactly)")
       .Range(1, 16);
+  t->Add("exact_cache", &exact_cache,
+         "reuse a jaw's exact contact rays between grasps of the same target sharing closing "
+         "line, contact cell and tip level (false: the same labels, slower)");
 }
 
 FingerLabelOptions FingerLabelOptions::FromConfig(const ConfigMap& c) {

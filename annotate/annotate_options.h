@@ -24,6 +24,10 @@ struct FingerLabelOptions {
   // depth, push) or best bin; pixels inside agreeing cells copy it and interpolate the width.
   // 1 = every pixel exactly.
   int refine_step = 2;
+  // Reuse a jaw's exact contact rays between grasps of the same target that share the closing
+  // line, the contact cell and the tip level (false: every check casts its own; the same
+  // labels, slower: a way to check that).
+  bool exact_cache = true;
 
   void Declare(OptionTable* table);  // the one declaration of every key (annotate_options.cpp)
   static FingerLabelOptions FromConfig(const ConfigMap& section);

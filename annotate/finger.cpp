@@ -20,6 +20,7 @@
 #include "formats/error.h"
 #include "formats/labels.h"
 #include "formats/parallel.h"
+#include "formats/random.h"  // MixBits
 
 namespace bingrasp {
 namespace {
@@ -252,6 +253,31 @@ struct ExactResult {
   float width_m = 0.0f;
   float quality = -1.0f;
   double contact_X[2] = {0.0, 0.0};  // each jaw's first contact, rotated-grid X (m)
+};
+
+// What an exact check's rays and verdict depend on within one task (one rotated grid): the
+// closing line J, the two contact cells, the tip level in quanta (with the maps they fix the
+// rays and the 2.5D contacts' tops), whether only target hits count, and the target, whose
+// hits are contacts (pixels of two objects can share everything else).
+struct ExactKey {
+  int32_t J = 0, xl = 0, xr = 0;
+  int64_t level_q = 0;
+  uint16_t target = 0;
+  bool target_hits_only = false;
+  bool operator==(const ExactKey& o) const {
+    return J == o.J && xl == o.xl && xr == o.xr && level_q == o.level_q && target == o.target &&
+           target_hits_only == o.target_hits_only;
+  }
+};
+struct ExactKeyHash {
+  size_t operator()(const ExactKey& k) const {
+    uint64_t h = MixBits((static_cast<uint64_t>(static_cast<uint32_t>(k.J)) << 32) ^
+                         static_cast<uint32_t>(k.xl));
+    h = MixBits(h ^ (static_cast<uint64_t>(static_cast<uint32_t>(k.xr)) << 32) ^
+                static_cast<uint64_t>(k.level_q));
+    return static_cast<size_t>(
+        MixBits(h ^ (static_cast<uint64_t>(k.target) << 1) ^ (k.target_hits_only ? 1u : 0u)));
+  }
 };
 
 class FingerLabeler {
@@ -802,7 +828,7 @@ ExactResult FingerLabeler::ExactCheck(const RotatedMaps& r, double Y, int xl, in
 }
 
 struct FingerLabeler::EvaluateScratch {
-  std::unordered_map<uint64_t, ExactResult> cache;  // exact checks, for the task's items
+  std::unordered_map<ExactKey, ExactResult, ExactKeyHash> cache;  // the task's exact checks
   std::vector<Ray> rays;
   std::vector<RayHit> hits;
   SweepHint descend_hint, closing_hint;
@@ -977,24 +1003,22 @@ void FingerLabeler::EvaluateItem(const PixelTask& item, double phi, bool push, c
       surely_foreign = surely_foreign || (foreign_inside && !target_here);
     }
     if (surely_foreign) continue;
-    // (b, c) exact contacts, cached per closing line, contact cells and tip level. With
-    // another surface near the pads, the rays find the target's contacts (passing other
-    // surfaces) and the pads' exact sweep to them, at this pixel's own position, must meet
-    // nothing but the target.
-    const uint64_t key = (static_cast<uint64_t>(J) << 48) ^
-                         (static_cast<uint64_t>(xl & 0xFFFF) << 32) ^
-                         (static_cast<uint64_t>(xr & 0xFFFF) << 16) ^
-                         static_cast<uint64_t>(level_q & 0xFFFF) ^ (foreign ? (1ull << 47) : 0ull);
+    // (b, c) exact contacts, cached per closing line, contact cells, tip level and target
+    // (ExactKey). With another surface near the pads, the rays find the target's contacts
+    // (passing other surfaces) and the pads' exact sweep to them, at this pixel's own
+    // position, must meet nothing but the target.
+    const bool target_hits_only = foreign && !push;
+    const ExactKey key{J, xl, xr, level_q, px.id, target_hits_only};
+    auto it = options_.exact_cache ? scratch->cache.find(key) : scratch->cache.end();
     ExactResult exact;
-    auto it = scratch->cache.find(key);
     if (it != scratch->cache.end()) {
       exact = it->second;
       if (stats != nullptr) stats->cache_hits += 1;
     } else {
       exact = ExactCheck(r, r.Y0 + (J + 0.5) * h, xl, xr, level, top[0], top[1], px.id, push,
-                         foreign && !push, &scratch->rays, &scratch->hits, stats,
+                         target_hits_only, &scratch->rays, &scratch->hits, stats,
                          &scratch->failing_side);
-      scratch->cache.emplace(key, exact);
+      if (options_.exact_cache) scratch->cache.emplace(key, exact);
     }
     if (exact.ok && foreign && !push) {
       if (stats != nullptr) stats->closing_sweeps += 1;

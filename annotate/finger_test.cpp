@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <string>
 
@@ -490,6 +491,68 @@ TEST(FingerLabels, PushOnlyWhereAWallIsWithinTheGrippersReach) {
     }
   }
   EXPECT_GT(pushed, 20);  // the box at the +x wall
+}
+
+// The exact checks' cache (annotate.finger_label.exact_cache) is keyed by everything the
+// check depends on, the target included: pixels of two objects on one closing line, with the
+// same contact cells and tip level, once shared a check, so one object's contacts could pass or
+// fail the other's grasp (15 finger_push pixels of the 32 views of 4 sample scenes). Cluttered
+// piles of boxes and cans of two heights, side by side and against the walls, give the same
+// labels with the cache as without it (bit for bit, scores too).
+TEST(FingerLabels, CachedExactChecksGiveTheLabelsOfUncachedOnes) {
+  std::uniform_real_distribution<double> jitter(-0.006, 0.006), yaw(0.0, kTestPi);
+  int object_pixels = 0, pushed = 0;
+  // Of 80 piles (seeds 1000-1079), these four had a pixel whose label or bins the shared
+  // check changed.
+  for (int pile : {52, 55, 60, 70}) {
+    std::mt19937 rng(1000 + pile);
+    TestScene scene;
+    int n = 0;
+    for (int ix = -3; ix <= 3; ++ix) {
+      for (int iy = -2; iy <= 2; ++iy) {
+        if ((ix + iy + pile) % 3 == 0) continue;
+        const double h = (ix + 2 * iy + pile) % 2 == 0 ? 0.03 : 0.04;
+        const Eigen::Vector3d at(0.052 * ix + jitter(rng), 0.052 * iy + jitter(rng), 0.0);
+        const std::string name = "o" + std::to_string(n++);
+        if ((ix * iy + pile) % 4 == 0) {
+          scene.Add(name, MakeCylinder(0.02, h), 0.15, Translation(at.x(), at.y(), 0.0));
+        } else {
+          scene.Add(name, MakeBox(Eigen::Vector3d(0.045, 0.03, h), Eigen::Vector3d(0, 0, h / 2)),
+                    0.15, Pose(Yaw(yaw(rng)), at));
+        }
+      }
+    }
+    const SceneGeometry& geometry = scene.Build();
+    const ViewRecord view = TopDownView(Eigen::Vector3d(0.0, 0.0, 0.5), 201, 151, 190.0);
+    const SurfaceMap surface = CastPrimary(geometry, view.intrinsics, view.world_from_cam,
+                                           ApproachReference::kCameraAxis, 2);
+    ViewRecord cached = view, uncached = view;
+    AnnotateOptions options;
+    LabelFinger(geometry, GripperModel(), options, surface, 2, &cached);
+    options.finger_label.exact_cache = false;
+    LabelFinger(geometry, GripperModel(), options, surface, 2, &uncached);
+    auto differing = [](const auto& a, const auto& b) {
+      int n = 0;
+      for (size_t i = 0; i < a.data.size(); ++i) n += a.data[i] != b.data[i];
+      return n;
+    };
+    for (const char* name : {"finger", "finger_push"}) {
+      EXPECT_EQ(differing(cached.labels_u8.at(name), uncached.labels_u8.at(name)), 0)
+          << name << " pixels, pile " << pile;
+    }
+    EXPECT_EQ(
+        differing(cached.labels_u16.at("finger_angles"), uncached.labels_u16.at("finger_angles")),
+        0)
+        << "finger_angles pixels, pile " << pile;
+    for (const char* name : {"finger_width", "finger_depth", "finger_angle"}) {
+      EXPECT_EQ(differing(cached.scores.at(name), uncached.scores.at(name)), 0)
+          << name << " pixels, pile " << pile;
+    }
+    for (uint8_t label : cached.labels_u8.at("finger").data) object_pixels += label != 0;
+    for (uint8_t push : cached.labels_u8.at("finger_push").data) pushed += push;
+  }
+  EXPECT_GT(object_pixels, 20000);
+  EXPECT_GT(pushed, 50);  // the walls are in reach of the outer objects
 }
 
 TEST(FingerLabels, StrideLabelsBlocksFromTheirCorner) {

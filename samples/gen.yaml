@@ -140,3 +140,4 @@ annotate:                        # analytic labels (annotate/annotate.h); bingra
     world_down_angle_step_deg: 3 # rotated-grid spacing for approach: world_down
     max_grid_cells: 2048         # per side; a coarser cell beyond it
     refine_step: 2               # a 2-pixel lattice first, then exact wherever a cell's bins disagree
+    exact_cache: true            # reuse exact contact rays of the same target's grasps (false: same labels, slower)
