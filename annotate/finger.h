@@ -40,7 +40,8 @@
 //     the whole finger pad (4 across its width, edge to edge, x 4 heights from the tip to
 //     the top of the 2.5D contact; 0.1 mm inside the pad's edges), give the exact first contacts,
 //     their normals and the width. Results are cached per (closing line, contact cells,
-//     tip level quantised to level_quantum_m), so flat tops cost a few rays per row.
+//     tip level quantised to level_quantum_m, target), so flat tops cost a few rays per row
+//     (FingerLabelOptions::exact_cache false: no cache, the same labels).
 // World-down approach with a tilted camera: c_k differs between pixels; the rotated grids
 // are then built every world_down_angle_step_deg and each (p, k) uses the nearest one.
 //
