@@ -24,8 +24,8 @@ void FingerLabelOptions::Declare(OptionTable* t) {
          "around a cell disagrees in any bin's verdict (1 = every pixel exactly)")
       .Range(1, 16);
   t->Add("exact_cache", &exact_cache,
-         "reuse a jaw's exact contact rays between grasps of the same target sharing closing "
-         "line, contact cell and tip level (false: the same labels, slower)");
+         "reuse exact contact checks between grasps of the same target that share the closing "
+         "line, both contact cells and the tip level (false: the same labels, slower)");
 }
 
 FingerLabelOptions FingerLabelOptions::FromConfig(const ConfigMap& c) {

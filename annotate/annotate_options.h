@@ -24,9 +24,9 @@ struct FingerLabelOptions {
   // depth, push) or best bin; pixels inside agreeing cells copy it and interpolate the width.
   // 1 = every pixel exactly.
   int refine_step = 2;
-  // Reuse a jaw's exact contact rays between grasps of the same target that share the closing
-  // line, the contact cell and the tip level (false: every check casts its own; the same
-  // labels, slower: a way to check that).
+  // Reuse exact contact checks between grasps of the same target that share the closing
+  // line, both contact cells and the tip level (false: every check casts its own rays; the
+  // same labels, slower: a way to check that).
   bool exact_cache = true;
 
   void Declare(OptionTable* table);  // the one declaration of every key (annotate_options.cpp)
