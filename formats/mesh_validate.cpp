@@ -331,34 +331,86 @@ void CheckPly(const std::string& path, uint64_t file_size) {
 
 // The number lists (<float_array>, <int_array>, <p>, <vcount>, <v>) hold numbers only:
 // assimp's reader ran for minutes on a <p> holding "1PK\x03\x04" (found by scripts/fuzz).
+// The arrays (<float_array>, <int_array>, <Name_array>, <IDREF_array>, <bool_array>) carry
+// the count="N" attribute the schema requires, and hold exactly N values: assimp's reader
+// read through a null pointer on a <float_array> whose count attribute was misspelt (found by
+// scripts/fuzz).
 void CheckDaeNumberLists(const std::string& path, const std::string& text) {
   struct List {
     const char* name;
-    bool real;  // floats, else integers
+    bool numbers;  // numbers only, else any whitespace-separated tokens
+    bool real;     // floats, else integers
+    bool counted;  // an array: count="N" holds its number of values
   };
   static const List kLists[] = {
-      {"float_array", true}, {"int_array", false}, {"p", false}, {"vcount", false}, {"v", false}};
+      {"float_array", true, true, true},  {"int_array", true, false, true},
+      {"Name_array", false, false, true}, {"IDREF_array", false, false, true},
+      {"bool_array", false, false, true}, {"p", true, false, false},
+      {"vcount", true, false, false},     {"v", true, false, false}};
+  auto line_of = [&text](size_t i) {
+    return std::to_string(1 + std::count(text.begin(), text.begin() + i, '\n'));
+  };
   for (const List& list : kLists) {
     const std::string tag = std::string("<") + list.name;
     for (size_t at = text.find(tag); at != std::string::npos; at = text.find(tag, at + 1)) {
       const size_t after = at + tag.size();
-      if (after >= text.size() || (text[after] != '>' && text[after] != ' ')) continue;
+      if (after >= text.size() ||
+          (text[after] != '>' && !std::isspace(static_cast<unsigned char>(text[after])) &&
+           text[after] != '/')) {
+        continue;
+      }
       const size_t open_end = text.find('>', after);
       if (open_end == std::string::npos) break;
-      const size_t end = std::min(text.find('<', open_end + 1), text.size());
+      const bool empty_element = text[open_end - 1] == '/';
+      const size_t end =
+          empty_element ? open_end + 1 : std::min(text.find('<', open_end + 1), text.size());
+      uint64_t values = 0;
+      bool in_value = false;
       for (size_t i = open_end + 1; i < end; ++i) {
         const unsigned char c = static_cast<unsigned char>(text[i]);
-        if (std::isdigit(c) || std::isspace(c) || c == '-' || c == '+' ||
+        if (std::isspace(c)) {
+          in_value = false;
+          continue;
+        }
+        if (!in_value) ++values;
+        in_value = true;
+        if (!list.numbers || std::isdigit(c) || c == '-' || c == '+' ||
             (list.real && (c == '.' || c == 'e' || c == 'E'))) {
           continue;
         }
-        const size_t line = 1 + std::count(text.begin(), text.begin() + i, '\n');
         const std::string shown =
             std::isprint(c) ? "'" + std::string(1, c) + "'" : "byte " + std::to_string(c);
-        throw InputError(path + ": COLLADA line " + std::to_string(line) + ": <" + list.name +
+        throw InputError(path + ": COLLADA line " + line_of(i) + ": <" + list.name +
                          "> holds a character that is not part of a number (" + shown +
                          "): expected " + (list.real ? "numbers" : "integers") +
                          " separated by spaces");
+      }
+      if (!list.counted) continue;
+      // The count attribute, in either quotes, after whitespace (not e.g. "point_count").
+      const std::string open_tag = text.substr(after, open_end - after);
+      std::string declared_text;
+      bool has_count = false;
+      for (size_t k = open_tag.find("count="); k != std::string::npos && !has_count;
+           k = open_tag.find("count=", k + 1)) {
+        const size_t q = k + 6;
+        if (k == 0 || !std::isspace(static_cast<unsigned char>(open_tag[k - 1])) ||
+            q >= open_tag.size() || (open_tag[q] != '"' && open_tag[q] != '\'')) {
+          continue;
+        }
+        const size_t close = open_tag.find(open_tag[q], q + 1);
+        if (close == std::string::npos) break;
+        declared_text = open_tag.substr(q + 1, close - q - 1);
+        has_count = true;
+      }
+      uint64_t declared = 0;
+      if (!has_count || !ParseCount(declared_text, &declared)) {
+        throw InputError(path + ": COLLADA line " + line_of(at) + ": <" + list.name +
+                         "> has no count=\"N\" attribute (COLLADA requires one on every array)");
+      }
+      if (declared != values) {
+        throw InputError(path + ": COLLADA line " + line_of(at) + ": <" + list.name +
+                         "> declares count=\"" + std::to_string(declared) + "\" but holds " +
+                         std::to_string(values) + " values (truncated or corrupt)");
       }
     }
   }

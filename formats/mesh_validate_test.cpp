@@ -100,6 +100,19 @@ TEST(MeshFormats, OnlyTestedFormatsReachAssimp) {
             dae("<float_array id=\"pa\" count=\"3\">0 0.5 -1e-3</float_array></source>\n"
                 "<triangles count=\"1\"><p>0 1PK 2</p></triangles>"));
   ExpectRefused(dir.File("letters.dae"), "COLLADA line 5: <p> holds a character that is not");
+  // An array without its count attribute made assimp's reader read through a null pointer
+  // (found by scripts/fuzz, kept in tests/fuzz/regressions/mesh); one whose count is not its
+  // number of values is refused too, in either quotes, wherever the attribute sits.
+  WriteText(dir.File("nocount.dae"),
+            dae("<float_array id=\"pa\" comtllibunt=\"3\">0 0.5 -1e-3</float_array></source>"));
+  ExpectRefused(dir.File("nocount.dae"),
+                "COLLADA line 4: <float_array> has no count=\"N\" attribute");
+  WriteText(dir.File("short.dae"),
+            dae("<float_array id=\"pa\"\n count='4'>0 0.5 -1e-3</float_array></source>"));
+  ExpectRefused(dir.File("short.dae"),
+                "COLLADA line 4: <float_array> declares count=\"4\" but holds 3 values");
+  WriteText(dir.File("names.dae"), dae("<Name_array id=\"n\" count=\"2\">a</Name_array></source>"));
+  ExpectRefused(dir.File("names.dae"), "<Name_array> declares count=\"2\" but holds 1 values");
   for (const auto& e : SupportedMeshExtensions()) EXPECT_EQ(e[0], '.');
 }
 
