@@ -334,19 +334,24 @@ void CheckPly(const std::string& path, uint64_t file_size) {
 // The arrays (<float_array>, <int_array>, <Name_array>, <IDREF_array>, <bool_array>) carry
 // the count="N" attribute the schema requires, and hold exactly N values: assimp's reader
 // read through a null pointer on a <float_array> whose count attribute was misspelt (found by
-// scripts/fuzz).
+// scripts/fuzz). The transforms hold their fixed number of values (<matrix> 16, <translate>
+// and <scale> 3, <rotate> 4): a short <matrix> made assimp's reader throw and leak the scene
+// it had built.
 void CheckDaeNumberLists(const std::string& path, const std::string& text) {
   struct List {
     const char* name;
     bool numbers;  // numbers only, else any whitespace-separated tokens
     bool real;     // floats, else integers
     bool counted;  // an array: count="N" holds its number of values
+    int fixed;     // > 0: exactly this many values
   };
   static const List kLists[] = {
-      {"float_array", true, true, true},  {"int_array", true, false, true},
-      {"Name_array", false, false, true}, {"IDREF_array", false, false, true},
-      {"bool_array", false, false, true}, {"p", true, false, false},
-      {"vcount", true, false, false},     {"v", true, false, false}};
+      {"float_array", true, true, true, 0},  {"int_array", true, false, true, 0},
+      {"Name_array", false, false, true, 0}, {"IDREF_array", false, false, true, 0},
+      {"bool_array", false, false, true, 0}, {"p", true, false, false, 0},
+      {"vcount", true, false, false, 0},     {"v", true, false, false, 0},
+      {"matrix", true, true, false, 16},     {"translate", true, true, false, 3},
+      {"scale", true, true, false, 3},       {"rotate", true, true, false, 4}};
   auto line_of = [&text](size_t i) {
     return std::to_string(1 + std::count(text.begin(), text.begin() + i, '\n'));
   };
@@ -384,6 +389,11 @@ void CheckDaeNumberLists(const std::string& path, const std::string& text) {
                          "> holds a character that is not part of a number (" + shown +
                          "): expected " + (list.real ? "numbers" : "integers") +
                          " separated by spaces");
+      }
+      if (list.fixed > 0 && values != static_cast<uint64_t>(list.fixed)) {
+        throw InputError(path + ": COLLADA line " + line_of(at) + ": <" + list.name + "> holds " +
+                         std::to_string(values) + " values, expected " +
+                         std::to_string(list.fixed));
       }
       if (!list.counted) continue;
       // The count attribute, in either quotes, after whitespace (not e.g. "point_count").

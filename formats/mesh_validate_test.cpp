@@ -113,6 +113,12 @@ TEST(MeshFormats, OnlyTestedFormatsReachAssimp) {
                 "COLLADA line 4: <float_array> declares count=\"4\" but holds 3 values");
   WriteText(dir.File("names.dae"), dae("<Name_array id=\"n\" count=\"2\">a</Name_array></source>"));
   ExpectRefused(dir.File("names.dae"), "<Name_array> declares count=\"2\" but holds 1 values");
+  // A short <matrix> made assimp's reader throw and leak what it had built (scripts/fuzz's
+  // leak check).
+  WriteText(dir.File("matrix.dae"),
+            dae("<float_array id=\"pa\" count=\"3\">0 0 0</float_array></source>\n"
+                "<matrix>1 0 0</matrix>"));
+  ExpectRefused(dir.File("matrix.dae"), "COLLADA line 5: <matrix> holds 3 values, expected 16");
   for (const auto& e : SupportedMeshExtensions()) EXPECT_EQ(e[0], '.');
 }
 
