@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -329,14 +330,32 @@ void CheckPly(const std::string& path, uint64_t file_size) {
 
 // ---- COLLADA ----
 
+// The value of attribute `name` in the tag text `tag` (after whitespace, either quotes), or
+// false.
+bool DaeAttribute(const std::string& tag, const std::string& name, std::string* value) {
+  const std::string key = name + "=";
+  for (size_t k = tag.find(key); k != std::string::npos; k = tag.find(key, k + 1)) {
+    const size_t q = k + key.size();
+    if (k == 0 || !std::isspace(static_cast<unsigned char>(tag[k - 1])) || q >= tag.size() ||
+        (tag[q] != '"' && tag[q] != '\'')) {
+      continue;
+    }
+    const size_t close = tag.find(tag[q], q + 1);
+    if (close == std::string::npos) return false;
+    *value = tag.substr(q + 1, close - q - 1);
+    return true;
+  }
+  return false;
+}
+
 // The number lists (<float_array>, <int_array>, <p>, <vcount>, <v>) hold numbers only:
 // assimp's reader ran for minutes on a <p> holding "1PK\x03\x04" (found by scripts/fuzz).
 // The arrays (<float_array>, <int_array>, <Name_array>, <IDREF_array>, <bool_array>) carry
 // the count="N" attribute the schema requires, and hold exactly N values: assimp's reader
 // read through a null pointer on a <float_array> whose count attribute was misspelt (found by
 // scripts/fuzz). The transforms hold their fixed number of values (<matrix> 16, <translate>
-// and <scale> 3, <rotate> 4): a short <matrix> made assimp's reader throw and leak the scene
-// it had built.
+// and <scale> 3, <rotate> 4, <lookat> 9, <skew> 7): a short <matrix> made assimp's reader
+// throw and leak the scene it had built.
 void CheckDaeNumberLists(const std::string& path, const std::string& text) {
   struct List {
     const char* name;
@@ -351,7 +370,8 @@ void CheckDaeNumberLists(const std::string& path, const std::string& text) {
       {"bool_array", false, false, true, 0}, {"p", true, false, false, 0},
       {"vcount", true, false, false, 0},     {"v", true, false, false, 0},
       {"matrix", true, true, false, 16},     {"translate", true, true, false, 3},
-      {"scale", true, true, false, 3},       {"rotate", true, true, false, 4}};
+      {"scale", true, true, false, 3},       {"rotate", true, true, false, 4},
+      {"lookat", true, true, false, 9},      {"skew", true, true, false, 7}};
   auto line_of = [&text](size_t i) {
     return std::to_string(1 + std::count(text.begin(), text.begin() + i, '\n'));
   };
@@ -396,22 +416,10 @@ void CheckDaeNumberLists(const std::string& path, const std::string& text) {
                          std::to_string(list.fixed));
       }
       if (!list.counted) continue;
-      // The count attribute, in either quotes, after whitespace (not e.g. "point_count").
+      // The count attribute (not e.g. "point_count").
       const std::string open_tag = text.substr(after, open_end - after);
       std::string declared_text;
-      bool has_count = false;
-      for (size_t k = open_tag.find("count="); k != std::string::npos && !has_count;
-           k = open_tag.find("count=", k + 1)) {
-        const size_t q = k + 6;
-        if (k == 0 || !std::isspace(static_cast<unsigned char>(open_tag[k - 1])) ||
-            q >= open_tag.size() || (open_tag[q] != '"' && open_tag[q] != '\'')) {
-          continue;
-        }
-        const size_t close = open_tag.find(open_tag[q], q + 1);
-        if (close == std::string::npos) break;
-        declared_text = open_tag.substr(q + 1, close - q - 1);
-        has_count = true;
-      }
+      const bool has_count = DaeAttribute(open_tag, "count", &declared_text);
       uint64_t declared = 0;
       if (!has_count || !ParseCount(declared_text, &declared)) {
         throw InputError(path + ": COLLADA line " + line_of(at) + ": <" + list.name +
@@ -421,6 +429,93 @@ void CheckDaeNumberLists(const std::string& path, const std::string& text) {
         throw InputError(path + ": COLLADA line " + line_of(at) + ": <" + list.name +
                          "> declares count=\"" + std::to_string(declared) + "\" but holds " +
                          std::to_string(values) + " values (truncated or corrupt)");
+      }
+    }
+  }
+}
+
+// What assimp's reader assumes of the document's structure (each found by probing it under
+// ASan): every <polylist> has its <vcount> (else a null read); the node graph (nesting and
+// <instance_node>) has no cycle and nests at most 1000 deep (a node instancing itself recursed
+// until the stack overflowed).
+void CheckDaeStructure(const std::string& path, const std::string& text) {
+  auto line_of = [&text](size_t i) {
+    return std::to_string(1 + std::count(text.begin(), text.begin() + i, '\n'));
+  };
+  for (size_t at = text.find("<polylist"); at != std::string::npos;
+       at = text.find("<polylist", at + 1)) {
+    const size_t end = text.find("</polylist", at);
+    const size_t vcount = text.find("<vcount", at);
+    if (vcount == std::string::npos || (end != std::string::npos && vcount > end)) {
+      throw InputError(path + ": COLLADA line " + line_of(at) +
+                       ": <polylist> has no <vcount> (the number of vertices of each polygon)");
+    }
+  }
+  // Nodes by id; edges from a node to the nodes nested in it and to those it instances.
+  std::map<std::string, std::vector<std::string>> edges;
+  std::vector<std::string> open;  // ids of the nodes enclosing the scan position
+  constexpr size_t kMaxDepth = 1000;
+  int anonymous = 0;
+  for (size_t at = text.find('<'); at != std::string::npos; at = text.find('<', at + 1)) {
+    const bool closing = at + 1 < text.size() && text[at + 1] == '/';
+    const size_t name_begin = at + (closing ? 2 : 1);
+    size_t name_end = name_begin;
+    while (name_end < text.size() &&
+           (std::isalnum(static_cast<unsigned char>(text[name_end])) || text[name_end] == '_')) {
+      ++name_end;
+    }
+    const std::string name = text.substr(name_begin, name_end - name_begin);
+    if (name != "node" && name != "instance_node") continue;
+    const size_t tag_end = text.find('>', name_end);
+    if (tag_end == std::string::npos) break;
+    const std::string tag = text.substr(name_end, tag_end - name_end);
+    const bool self_closing = !tag.empty() && tag.back() == '/';
+    if (name == "node") {
+      if (closing) {
+        if (!open.empty()) open.pop_back();
+        continue;
+      }
+      std::string id;
+      if (!DaeAttribute(tag, "id", &id)) id = "\n#" + std::to_string(anonymous++);
+      if (!open.empty()) edges[open.back()].push_back(id);
+      edges[id];
+      if (self_closing) continue;
+      open.push_back(id);
+      if (open.size() > kMaxDepth) {
+        throw InputError(path + ": COLLADA line " + line_of(at) + ": nodes nested deeper than " +
+                         std::to_string(kMaxDepth));
+      }
+    } else if (!closing && !open.empty()) {
+      std::string url;
+      if (DaeAttribute(tag, "url", &url) && !url.empty() && url[0] == '#') {
+        edges[open.back()].push_back(url.substr(1));
+      }
+    }
+  }
+  // Depth-first search for a cycle (iterative: the graph may be deep).
+  std::map<std::string, int> state;  // 0 unseen, 1 on the path, 2 done
+  for (const auto& [root, unused] : edges) {
+    if (state[root] != 0) continue;
+    std::vector<std::pair<std::string, size_t>> stack = {{root, 0}};
+    state[root] = 1;
+    while (!stack.empty()) {
+      auto& [node, next] = stack.back();
+      const auto it = edges.find(node);
+      if (it == edges.end() || next >= it->second.size()) {
+        state[node] = 2;
+        stack.pop_back();
+        continue;
+      }
+      const std::string child = it->second[next++];
+      const int s = state[child];
+      if (s == 1) {
+        throw InputError(path + ": COLLADA node '" + child +
+                         "' contains itself (through <instance_node> or nesting): the scene "
+                         "graph must not loop");
+      }
+      if (s == 0) {
+        state[child] = 1;
+        stack.emplace_back(child, 0);
       }
     }
   }
@@ -448,6 +543,7 @@ void CheckDae(const std::string& path, uint64_t file_size) {
     }
   }
   CheckDaeNumberLists(path, text);
+  CheckDaeStructure(path, text);
 }
 
 // ---- STL ----

@@ -119,6 +119,27 @@ TEST(MeshFormats, OnlyTestedFormatsReachAssimp) {
             dae("<float_array id=\"pa\" count=\"3\">0 0 0</float_array></source>\n"
                 "<matrix>1 0 0</matrix>"));
   ExpectRefused(dir.File("matrix.dae"), "COLLADA line 5: <matrix> holds 3 values, expected 16");
+  // A <polylist> without <vcount> made assimp's reader read through a null pointer, and a node
+  // instancing itself (or its parent) recursed until the stack overflowed (probing it under
+  // ASan; inputs in tests/fuzz/regressions/mesh).
+  WriteText(dir.File("polylist.dae"),
+            dae("<float_array id=\"pa\" count=\"3\">0 0 0</float_array></source>\n"
+                "<polylist count=\"1\"><p>0 0 0</p></polylist>"));
+  ExpectRefused(dir.File("polylist.dae"), "COLLADA line 5: <polylist> has no <vcount>");
+  auto scene = [](const std::string& nodes) {
+    return "<?xml version=\"1.0\"?>\n<COLLADA version=\"1.4.1\">\n<library_visual_scenes>"
+           "<visual_scene id=\"s\">" +
+           nodes + "</visual_scene></library_visual_scenes></COLLADA>\n";
+  };
+  WriteText(dir.File("self.dae"), scene("<node id=\"a\"><instance_node url=\"#a\"/></node>"));
+  ExpectRefused(dir.File("self.dae"), "COLLADA node 'a' contains itself");
+  WriteText(dir.File("parent.dae"),
+            scene("<node id=\"a\"><node id='b'><instance_node url=\"#a\"/></node></node>"));
+  ExpectRefused(dir.File("parent.dae"), "COLLADA node 'a' contains itself");
+  std::string nested;
+  for (int i = 0; i < 1001; ++i) nested += "<node>";
+  WriteText(dir.File("deep.dae"), scene(nested));
+  ExpectRefused(dir.File("deep.dae"), "nodes nested deeper than 1000");
   for (const auto& e : SupportedMeshExtensions()) EXPECT_EQ(e[0], '.');
 }
 
