@@ -141,8 +141,10 @@ bool IsNumber(const std::string& t) {
   return end == t.c_str() + t.size();
 }
 
-// ASCII PLY bodies are checked value by value: assimp's reader turns a non-number list count
-// into a face its triangulation step then aborts on (ai_assert), found by scripts/fuzz.
+// ASCII PLY bodies are checked value by value, one element per line as assimp's reader takes
+// them: it turns a non-number list count into a face its triangulation step then aborts on
+// (ai_assert), and a line holding too few or too many values shifts every element after it
+// into the same abort (both found by scripts/fuzz).
 void CheckPlyAsciiBody(const std::string& path, size_t header_bytes,
                        const std::vector<PlyElement>& elements) {
   std::ifstream in(path, std::ios::binary);
@@ -151,12 +153,20 @@ void CheckPlyAsciiBody(const std::string& path, size_t header_bytes,
   for (const auto& e : elements) {
     if (e.name == "vertex") vertices = e.count;
   }
-  std::string t;
+  std::string line, t;
   for (const auto& e : elements) {
     for (uint64_t i = 0; i < e.count; ++i) {
       auto where = [&] { return "PLY " + e.name + " " + std::to_string(i) + ": "; };
+      if (!std::getline(in, line)) throw InputError(path + ": " + where() + "the file ends early");
+      std::istringstream values(line);
+      auto next = [&] {
+        if (!(values >> t)) {
+          throw InputError(path + ": " + where() +
+                           "its line ends early (ASCII PLY holds one element per line)");
+        }
+      };
       for (bool list : e.is_list) {
-        if (!(in >> t)) throw InputError(path + ": " + where() + "the file ends early");
+        next();
         if (!list) {
           if (!IsNumber(t)) throw InputError(path + ": " + where() + "'" + t + "' is not a number");
           continue;
@@ -168,7 +178,7 @@ void CheckPlyAsciiBody(const std::string& path, size_t header_bytes,
         if (e.name == "face" && n < 3)
           throw InputError(path + ": " + where() + "has " + t + " corners (expected 3 or more)");
         for (uint64_t k = 0; k < n; ++k) {
-          if (!(in >> t)) throw InputError(path + ": " + where() + "the file ends early");
+          next();
           uint64_t idx = 0;
           if (e.name == "face" && (!ParseCount(t, &idx) || idx >= vertices)) {
             throw InputError(path + ": " + where() + "vertex index '" + t + "' is not in 0.." +
@@ -176,6 +186,11 @@ void CheckPlyAsciiBody(const std::string& path, size_t header_bytes,
           }
           if (!IsNumber(t)) throw InputError(path + ": " + where() + "'" + t + "' is not a number");
         }
+      }
+      if (values >> t) {
+        throw InputError(path + ": " + where() + "its line holds more values than its " +
+                         std::to_string(e.is_list.size()) +
+                         " properties (ASCII PLY holds one element per line)");
       }
     }
   }

@@ -185,6 +185,23 @@ TEST(MeshFormats, PlyCountsCheckedBeforeParsing) {
   WriteText(dir.File("nan.ply"),
             "ply\nformat ascii 1.0\nelement vertex 1\n" + vertex_props + "end_header\n0 zero 0\n");
   ExpectRefused(dir.File("nan.ply"), "'zero' is not a number");
+  // One element per line, as assimp reads them: a vertex split over two lines shifted every
+  // element after it into its triangulation's abort (found by scripts/fuzz, kept in
+  // tests/fuzz/regressions/mesh). Windows line ends are fine.
+  const std::string tetra_faces = "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  const std::string faces_head = "element face 4\nproperty list uchar int vertex_indices\n";
+  WriteText(dir.File("split.ply"), "ply\nformat ascii 1.0\nelement vertex 4\n" + vertex_props +
+                                       faces_head + "end_header\n0 0 0\n0.05\n0 0\n0 0.05 0\n" +
+                                       "0 0 0.05\n" + tetra_faces);
+  ExpectRefused(dir.File("split.ply"), "PLY vertex 1: its line ends early");
+  WriteText(dir.File("extra.ply"), tetra_head + "3 0 2 1 3\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  ExpectRefused(dir.File("extra.ply"), "PLY face 0: its line holds more values");
+  std::string crlf = tetra_head + tetra_faces;
+  for (size_t at = crlf.find('\n'); at != std::string::npos; at = crlf.find('\n', at + 2)) {
+    crlf.insert(at, "\r");
+  }
+  WriteText(dir.File("crlf.ply"), crlf);
+  EXPECT_EQ(LoadMesh(dir.File("crlf.ply"), {}).num_triangles(), 4);
   WriteText(dir.File("tetra.ply"), tetra_head + "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
   EXPECT_EQ(LoadMesh(dir.File("tetra.ply"), {}).num_triangles(), 4);
   WriteText(dir.File("notply.ply"), "solid cube\n");
