@@ -563,6 +563,50 @@ void CheckDae(const std::string& path, uint64_t file_size) {
 
 // ---- STL ----
 
+// ASCII STL: every facet holds exactly three "vertex x y z" lines. A facet with two or four, or a
+// vertex with two numbers, made assimp's reader throw and leak what it had read (ASan's leak
+// check, probing it with malformed variants of the fuzz seed).
+void CheckStlAscii(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  int line_no = 0, vertices = -1, facet_line = 0;  // vertices < 0: outside a facet
+  while (std::getline(in, line)) {
+    ++line_no;
+    std::istringstream words(line);
+    std::string w;
+    if (!(words >> w)) continue;
+    w = Lower(w);
+    const std::string where = path + ": ASCII STL line " + std::to_string(line_no) + ": ";
+    if (w == "facet") {
+      if (vertices >= 0) throw InputError(where + "a facet begins inside another (no endfacet)");
+      vertices = 0;
+      facet_line = line_no;
+    } else if (w == "vertex") {
+      if (vertices < 0) throw InputError(where + "a vertex outside any facet");
+      int numbers = 0;
+      for (std::string v; words >> v; ++numbers) {
+        if (!IsNumber(v)) throw InputError(where + "'" + v + "' is not a number");
+      }
+      if (numbers != 3) {
+        throw InputError(where + "a vertex with " + std::to_string(numbers) +
+                         " coordinates (expected x y z)");
+      }
+      ++vertices;
+    } else if (w == "endfacet") {
+      if (vertices != 3) {
+        throw InputError(path + ": ASCII STL line " + std::to_string(facet_line) +
+                         ": a facet with " + std::to_string(std::max(vertices, 0)) +
+                         " vertices (expected 3)");
+      }
+      vertices = -1;
+    }
+  }
+  if (vertices >= 0) {
+    throw InputError(path + ": ASCII STL line " + std::to_string(facet_line) +
+                     ": a facet without endfacet (truncated)");
+  }
+}
+
 void CheckStl(const std::string& path, uint64_t file_size) {
   const std::string head = ReadHead(path, 4096);
   uint32_t count = 0;
@@ -576,7 +620,10 @@ void CheckStl(const std::string& path, uint64_t file_size) {
     if (count == 0) throw InputError(path + ": binary STL with 0 triangles");
     return;
   }
-  if (says_solid && head.find('\0') == std::string::npos) return;  // ASCII STL: parsed linearly
+  if (says_solid && head.find('\0') == std::string::npos) {  // ASCII STL
+    CheckStlAscii(path);
+    return;
+  }
   if (file_size < 84) {
     throw InputError(path + ": binary STL shorter than its 84-byte header (" +
                      std::to_string(file_size) + " bytes)");
@@ -718,6 +765,21 @@ void CheckMeshFile(const std::string& path, std::vector<std::string>* warnings) 
     if (length > size) {
       throw InputError(path + ": GLB declares " + std::to_string(length) +
                        " bytes but the file has " + std::to_string(size) + " (truncated)");
+    }
+    // Each chunk (8-byte header, then its data) ends within the declared length: assimp's
+    // reader allocates what a chunk declares first (a 2 GB JSON chunk in a 656-byte file).
+    std::ifstream in(path, std::ios::binary);
+    for (uint64_t at = 12; at + 8 <= length;) {
+      uint32_t chunk = 0;
+      in.seekg(static_cast<std::streamoff>(at));
+      in.read(reinterpret_cast<char*>(&chunk), 4);
+      if (!in) break;
+      if (at + 8 + static_cast<uint64_t>(chunk) > length) {
+        throw InputError(path + ": GLB chunk at byte " + std::to_string(at) + " declares " +
+                         std::to_string(chunk) + " bytes, past the file's " +
+                         std::to_string(length) + " (truncated or corrupt)");
+      }
+      at += 8 + static_cast<uint64_t>(chunk);
     }
   } else if (ext == ".gltf") {
     size_t b = head.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;

@@ -79,6 +79,27 @@ TEST(MeshFormats, OnlyTestedFormatsReachAssimp) {
   ExpectRefused(dir.File("zip.obj"), "ZIP archive");
   WriteText(dir.File("fake.glb"), "not a glb at all");
   ExpectRefused(dir.File("fake.glb"), "not a GLB file");
+  // A GLB chunk declaring more bytes than the file holds made assimp allocate them (2 GB for a
+  // 656-byte file); an ASCII STL facet of 2 vertices, or a vertex of 2 coordinates, made it
+  // throw and leak (probing it under ASan; inputs in tests/fuzz/regressions/mesh).
+  std::string glb = "glTF";
+  auto u32 = [&glb](uint32_t v) { glb.append(reinterpret_cast<const char*>(&v), 4); };
+  u32(2);
+  u32(12 + 8 + 4);
+  u32(2147483647);
+  glb += "JSON{}  ";
+  WriteText(dir.File("chunk.glb"), glb);
+  ExpectRefused(dir.File("chunk.glb"), "GLB chunk at byte 12 declares 2147483647 bytes");
+  const std::string facet_head = "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n";
+  WriteText(dir.File("two.stl"), facet_head + "vertex 1 0 0\nendloop\nendfacet\nendsolid t\n");
+  ExpectRefused(dir.File("two.stl"), "ASCII STL line 2: a facet with 2 vertices (expected 3)");
+  WriteText(dir.File("short.stl"),
+            facet_head + "vertex 1 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n");
+  ExpectRefused(dir.File("short.stl"), "ASCII STL line 5: a vertex with 2 coordinates");
+  WriteText(dir.File("good.stl"),
+            facet_head + "VERTEX 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n");
+  std::vector<std::string> warnings;
+  EXPECT_NO_THROW(CheckMeshFile(dir.File("good.stl"), &warnings));
   WriteText(dir.File("fake.gltf"), "<xml/>");
   ExpectRefused(dir.File("fake.gltf"), "not a glTF file");
   WriteText(dir.File("fake.dae"), "{\"asset\": 1}");
