@@ -345,6 +345,11 @@ void CheckPly(const std::string& path, uint64_t file_size) {
 
 // ---- COLLADA ----
 
+// "COLLADA line N" of byte `i` of the document, for messages.
+std::string DaeLine(const std::string& text, size_t i) {
+  return "COLLADA line " + std::to_string(1 + std::count(text.begin(), text.begin() + i, '\n'));
+}
+
 // The value of attribute `name` in the tag text `tag` (after whitespace, either quotes), or
 // false.
 bool DaeAttribute(const std::string& tag, const std::string& name, std::string* value) {
@@ -387,9 +392,6 @@ void CheckDaeNumberLists(const std::string& path, const std::string& text) {
       {"matrix", true, true, false, 16},     {"translate", true, true, false, 3},
       {"scale", true, true, false, 3},       {"rotate", true, true, false, 4},
       {"lookat", true, true, false, 9},      {"skew", true, true, false, 7}};
-  auto line_of = [&text](size_t i) {
-    return std::to_string(1 + std::count(text.begin(), text.begin() + i, '\n'));
-  };
   for (const List& list : kLists) {
     const std::string tag = std::string("<") + list.name;
     for (size_t at = text.find(tag); at != std::string::npos; at = text.find(tag, at + 1)) {
@@ -420,13 +422,13 @@ void CheckDaeNumberLists(const std::string& path, const std::string& text) {
         }
         const std::string shown =
             std::isprint(c) ? "'" + std::string(1, c) + "'" : "byte " + std::to_string(c);
-        throw InputError(path + ": COLLADA line " + line_of(i) + ": <" + list.name +
+        throw InputError(path + ": " + DaeLine(text, i) + ": <" + list.name +
                          "> holds a character that is not part of a number (" + shown +
                          "): expected " + (list.real ? "numbers" : "integers") +
                          " separated by spaces");
       }
       if (list.fixed > 0 && values != static_cast<uint64_t>(list.fixed)) {
-        throw InputError(path + ": COLLADA line " + line_of(at) + ": <" + list.name + "> holds " +
+        throw InputError(path + ": " + DaeLine(text, at) + ": <" + list.name + "> holds " +
                          std::to_string(values) + " values, expected " +
                          std::to_string(list.fixed));
       }
@@ -437,11 +439,11 @@ void CheckDaeNumberLists(const std::string& path, const std::string& text) {
       const bool has_count = DaeAttribute(open_tag, "count", &declared_text);
       uint64_t declared = 0;
       if (!has_count || !ParseCount(declared_text, &declared)) {
-        throw InputError(path + ": COLLADA line " + line_of(at) + ": <" + list.name +
+        throw InputError(path + ": " + DaeLine(text, at) + ": <" + list.name +
                          "> has no count=\"N\" attribute (COLLADA requires one on every array)");
       }
       if (declared != values) {
-        throw InputError(path + ": COLLADA line " + line_of(at) + ": <" + list.name +
+        throw InputError(path + ": " + DaeLine(text, at) + ": <" + list.name +
                          "> declares count=\"" + std::to_string(declared) + "\" but holds " +
                          std::to_string(values) + " values (truncated or corrupt)");
       }
@@ -454,15 +456,12 @@ void CheckDaeNumberLists(const std::string& path, const std::string& text) {
 // <instance_node>) has no cycle and nests at most 1000 deep (a node instancing itself recursed
 // until the stack overflowed).
 void CheckDaeStructure(const std::string& path, const std::string& text) {
-  auto line_of = [&text](size_t i) {
-    return std::to_string(1 + std::count(text.begin(), text.begin() + i, '\n'));
-  };
   for (size_t at = text.find("<polylist"); at != std::string::npos;
        at = text.find("<polylist", at + 1)) {
     const size_t end = text.find("</polylist", at);
     const size_t vcount = text.find("<vcount", at);
     if (vcount == std::string::npos || (end != std::string::npos && vcount > end)) {
-      throw InputError(path + ": COLLADA line " + line_of(at) +
+      throw InputError(path + ": " + DaeLine(text, at) +
                        ": <polylist> has no <vcount> (the number of vertices of each polygon)");
     }
   }
@@ -497,7 +496,7 @@ void CheckDaeStructure(const std::string& path, const std::string& text) {
       if (self_closing) continue;
       open.push_back(id);
       if (open.size() > kMaxDepth) {
-        throw InputError(path + ": COLLADA line " + line_of(at) + ": nodes nested deeper than " +
+        throw InputError(path + ": " + DaeLine(text, at) + ": nodes nested deeper than " +
                          std::to_string(kMaxDepth));
       }
     } else if (!closing && !open.empty()) {
@@ -550,15 +549,41 @@ void CheckDae(const std::string& path, uint64_t file_size) {
     uint64_t n = 0;
     const std::string value = text.substr(begin, end == std::string::npos ? 20 : end - begin);
     if (!ParseCount(value, &n) || n > file_size) {
-      const size_t line = 1 + std::count(text.begin(), text.begin() + at, '\n');
-      throw InputError(path + ": COLLADA line " + std::to_string(line) + ": count=\"" +
-                       value.substr(0, 20) + (value.size() > 20 ? "..." : "") +
-                       "\" is not a count this " + std::to_string(file_size) +
-                       "-byte file can hold (truncated or corrupt)");
+      throw InputError(path + ": " + DaeLine(text, at) + ": count=\"" + value.substr(0, 20) +
+                       (value.size() > 20 ? "..." : "") + "\" is not a count this " +
+                       std::to_string(file_size) + "-byte file can hold (truncated or corrupt)");
     }
   }
   CheckDaeNumberLists(path, text);
   CheckDaeStructure(path, text);
+}
+
+// ---- GLB ----
+
+// The binary glTF header (magic, declared length within the file) and its chunks.
+void CheckGlb(const std::string& path, const std::string& head, uint64_t size) {
+  uint32_t length = 0;
+  if (head.size() >= 12) std::memcpy(&length, head.data() + 8, 4);
+  if (head.compare(0, 4, "glTF") != 0) throw InputError(path + ": not a GLB file (no glTF magic)");
+  if (length > size) {
+    throw InputError(path + ": GLB declares " + std::to_string(length) +
+                     " bytes but the file has " + std::to_string(size) + " (truncated)");
+  }
+  // Each chunk (8-byte header, then its data) ends within the declared length: assimp's
+  // reader allocates what a chunk declares first (a 2 GB JSON chunk in a 656-byte file).
+  std::ifstream in(path, std::ios::binary);
+  for (uint64_t at = 12; at + 8 <= length;) {
+    uint32_t chunk = 0;
+    in.seekg(static_cast<std::streamoff>(at));
+    in.read(reinterpret_cast<char*>(&chunk), 4);
+    if (!in) break;
+    if (at + 8 + static_cast<uint64_t>(chunk) > length) {
+      throw InputError(path + ": GLB chunk at byte " + std::to_string(at) + " declares " +
+                       std::to_string(chunk) + " bytes, past the file's " + std::to_string(length) +
+                       " (truncated or corrupt)");
+    }
+    at += 8 + static_cast<uint64_t>(chunk);
+  }
 }
 
 // ---- STL ----
@@ -758,29 +783,7 @@ void CheckMeshFile(const std::string& path, std::vector<std::string>* warnings) 
   } else if (ext == ".obj") {
     if (warnings) CheckObj(path, warnings);
   } else if (ext == ".glb") {
-    uint32_t length = 0;
-    if (head.size() >= 12) std::memcpy(&length, head.data() + 8, 4);
-    if (head.compare(0, 4, "glTF") != 0)
-      throw InputError(path + ": not a GLB file (no glTF magic)");
-    if (length > size) {
-      throw InputError(path + ": GLB declares " + std::to_string(length) +
-                       " bytes but the file has " + std::to_string(size) + " (truncated)");
-    }
-    // Each chunk (8-byte header, then its data) ends within the declared length: assimp's
-    // reader allocates what a chunk declares first (a 2 GB JSON chunk in a 656-byte file).
-    std::ifstream in(path, std::ios::binary);
-    for (uint64_t at = 12; at + 8 <= length;) {
-      uint32_t chunk = 0;
-      in.seekg(static_cast<std::streamoff>(at));
-      in.read(reinterpret_cast<char*>(&chunk), 4);
-      if (!in) break;
-      if (at + 8 + static_cast<uint64_t>(chunk) > length) {
-        throw InputError(path + ": GLB chunk at byte " + std::to_string(at) + " declares " +
-                         std::to_string(chunk) + " bytes, past the file's " +
-                         std::to_string(length) + " (truncated or corrupt)");
-      }
-      at += 8 + static_cast<uint64_t>(chunk);
-    }
+    CheckGlb(path, head, size);
   } else if (ext == ".gltf") {
     size_t b = head.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
     while (b < head.size() && std::isspace(static_cast<unsigned char>(head[b]))) ++b;

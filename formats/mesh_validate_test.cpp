@@ -64,21 +64,21 @@ std::string CubesStl(const std::vector<std::pair<double, bool>>& cubes, double s
 
 TEST(MeshFormats, OnlyTestedFormatsReachAssimp) {
   TempDir dir;
+  // Writes `contents` to file `name` and expects LoadMesh to refuse it with `text`.
+  auto refused = [&dir](const char* name, const std::string& contents, const std::string& text) {
+    WriteText(dir.File(name), contents);
+    ExpectRefused(dir.File(name), text);
+  };
   // A 3MF is a ZIP archive; two objects of one name crashed assimp's reader.
   const std::string zip = std::string("PK\x03\x04", 4) + std::string(200, '\x01');
-  WriteText(dir.File("two.3mf"), zip);
-  ExpectRefused(dir.File("two.3mf"), "unsupported mesh format '.3mf'");
-  WriteText(dir.File("part.amf"), "<?xml version=\"1.0\"?><amf><object id=\"0\"/></amf>");
-  ExpectRefused(dir.File("part.amf"), "unsupported mesh format '.amf'");
-  WriteText(dir.File("noext"), "solid x\nendsolid x\n");
-  ExpectRefused(dir.File("noext"), "unsupported mesh format");
+  refused("two.3mf", zip, "unsupported mesh format '.3mf'");
+  refused("part.amf", "<?xml version=\"1.0\"?><amf><object id=\"0\"/></amf>",
+          "unsupported mesh format '.amf'");
+  refused("noext", "solid x\nendsolid x\n", "unsupported mesh format");
   // Content sniffing: a ZIP named .stl / .obj never reaches assimp's signature fallback.
-  WriteText(dir.File("zip.stl"), zip);
-  ExpectRefused(dir.File("zip.stl"), "ZIP archive");
-  WriteText(dir.File("zip.obj"), zip);
-  ExpectRefused(dir.File("zip.obj"), "ZIP archive");
-  WriteText(dir.File("fake.glb"), "not a glb at all");
-  ExpectRefused(dir.File("fake.glb"), "not a GLB file");
+  refused("zip.stl", zip, "ZIP archive");
+  refused("zip.obj", zip, "ZIP archive");
+  refused("fake.glb", "not a glb at all", "not a GLB file");
   // A GLB chunk declaring more bytes than the file holds made assimp allocate them (2 GB for a
   // 656-byte file); an ASCII STL facet of 2 vertices, or a vertex of 2 coordinates, made it
   // throw and leak (probing it under ASan; inputs in tests/fuzz/regressions/mesh).
@@ -88,22 +88,18 @@ TEST(MeshFormats, OnlyTestedFormatsReachAssimp) {
   u32(12 + 8 + 4);
   u32(2147483647);
   glb += "JSON{}  ";
-  WriteText(dir.File("chunk.glb"), glb);
-  ExpectRefused(dir.File("chunk.glb"), "GLB chunk at byte 12 declares 2147483647 bytes");
+  refused("chunk.glb", glb, "GLB chunk at byte 12 declares 2147483647 bytes");
   const std::string facet_head = "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n";
-  WriteText(dir.File("two.stl"), facet_head + "vertex 1 0 0\nendloop\nendfacet\nendsolid t\n");
-  ExpectRefused(dir.File("two.stl"), "ASCII STL line 2: a facet with 2 vertices (expected 3)");
-  WriteText(dir.File("short.stl"),
-            facet_head + "vertex 1 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n");
-  ExpectRefused(dir.File("short.stl"), "ASCII STL line 5: a vertex with 2 coordinates");
+  refused("two.stl", facet_head + "vertex 1 0 0\nendloop\nendfacet\nendsolid t\n",
+          "ASCII STL line 2: a facet with 2 vertices (expected 3)");
+  refused("short.stl", facet_head + "vertex 1 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n",
+          "ASCII STL line 5: a vertex with 2 coordinates");
   WriteText(dir.File("good.stl"),
             facet_head + "VERTEX 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n");
   std::vector<std::string> warnings;
   EXPECT_NO_THROW(CheckMeshFile(dir.File("good.stl"), &warnings));
-  WriteText(dir.File("fake.gltf"), "<xml/>");
-  ExpectRefused(dir.File("fake.gltf"), "not a glTF file");
-  WriteText(dir.File("fake.dae"), "{\"asset\": 1}");
-  ExpectRefused(dir.File("fake.dae"), "not a COLLADA file");
+  refused("fake.gltf", "<xml/>", "not a glTF file");
+  refused("fake.dae", "{\"asset\": 1}", "not a COLLADA file");
   // A count larger than the file could hold ran assimp's COLLADA reader out of memory (found by
   // scripts/fuzz, kept in tests/fuzz/regressions/mesh); the valid cube of mesh_test still loads.
   // One mesh's <source> (from line 4 on) and primitives in an otherwise minimal file.
@@ -112,55 +108,51 @@ TEST(MeshFormats, OnlyTestedFormatsReachAssimp) {
            "<geometry id=\"g\"><mesh><source id=\"p\">\n" +
            mesh + "</mesh></geometry></library_geometries></COLLADA>\n";
   };
-  WriteText(dir.File("huge.dae"),
-            dae("<float_array id=\"pa\" count=\"129999999999\">0 0 0</float_array></source>"));
-  ExpectRefused(dir.File("huge.dae"), "COLLADA line 4: count=\"129999999999\" is not a count");
+  refused("huge.dae",
+          dae("<float_array id=\"pa\" count=\"129999999999\">0 0 0</float_array></source>"),
+          "COLLADA line 4: count=\"129999999999\" is not a count");
   // A <p> index list holding bytes that are not numbers kept assimp's reader running for
   // minutes (found by scripts/fuzz, kept in tests/fuzz/regressions/mesh).
-  WriteText(dir.File("letters.dae"),
-            dae("<float_array id=\"pa\" count=\"3\">0 0.5 -1e-3</float_array></source>\n"
-                "<triangles count=\"1\"><p>0 1PK 2</p></triangles>"));
-  ExpectRefused(dir.File("letters.dae"), "COLLADA line 5: <p> holds a character that is not");
+  refused("letters.dae",
+          dae("<float_array id=\"pa\" count=\"3\">0 0.5 -1e-3</float_array></source>\n"
+              "<triangles count=\"1\"><p>0 1PK 2</p></triangles>"),
+          "COLLADA line 5: <p> holds a character that is not");
   // An array without its count attribute made assimp's reader read through a null pointer
   // (found by scripts/fuzz, kept in tests/fuzz/regressions/mesh); one whose count is not its
   // number of values is refused too, in either quotes, wherever the attribute sits.
-  WriteText(dir.File("nocount.dae"),
-            dae("<float_array id=\"pa\" comtllibunt=\"3\">0 0.5 -1e-3</float_array></source>"));
-  ExpectRefused(dir.File("nocount.dae"),
-                "COLLADA line 4: <float_array> has no count=\"N\" attribute");
-  WriteText(dir.File("short.dae"),
-            dae("<float_array id=\"pa\"\n count='4'>0 0.5 -1e-3</float_array></source>"));
-  ExpectRefused(dir.File("short.dae"),
-                "COLLADA line 4: <float_array> declares count=\"4\" but holds 3 values");
-  WriteText(dir.File("names.dae"), dae("<Name_array id=\"n\" count=\"2\">a</Name_array></source>"));
-  ExpectRefused(dir.File("names.dae"), "<Name_array> declares count=\"2\" but holds 1 values");
+  refused("nocount.dae",
+          dae("<float_array id=\"pa\" comtllibunt=\"3\">0 0.5 -1e-3</float_array></source>"),
+          "COLLADA line 4: <float_array> has no count=\"N\" attribute");
+  refused("short.dae", dae("<float_array id=\"pa\"\n count='4'>0 0.5 -1e-3</float_array></source>"),
+          "COLLADA line 4: <float_array> declares count=\"4\" but holds 3 values");
+  refused("names.dae", dae("<Name_array id=\"n\" count=\"2\">a</Name_array></source>"),
+          "<Name_array> declares count=\"2\" but holds 1 values");
   // A short <matrix> made assimp's reader throw and leak what it had built (scripts/fuzz's
   // leak check).
-  WriteText(dir.File("matrix.dae"),
-            dae("<float_array id=\"pa\" count=\"3\">0 0 0</float_array></source>\n"
-                "<matrix>1 0 0</matrix>"));
-  ExpectRefused(dir.File("matrix.dae"), "COLLADA line 5: <matrix> holds 3 values, expected 16");
+  refused("matrix.dae",
+          dae("<float_array id=\"pa\" count=\"3\">0 0 0</float_array></source>\n"
+              "<matrix>1 0 0</matrix>"),
+          "COLLADA line 5: <matrix> holds 3 values, expected 16");
   // A <polylist> without <vcount> made assimp's reader read through a null pointer, and a node
   // instancing itself (or its parent) recursed until the stack overflowed (probing it under
   // ASan; inputs in tests/fuzz/regressions/mesh).
-  WriteText(dir.File("polylist.dae"),
-            dae("<float_array id=\"pa\" count=\"3\">0 0 0</float_array></source>\n"
-                "<polylist count=\"1\"><p>0 0 0</p></polylist>"));
-  ExpectRefused(dir.File("polylist.dae"), "COLLADA line 5: <polylist> has no <vcount>");
+  refused("polylist.dae",
+          dae("<float_array id=\"pa\" count=\"3\">0 0 0</float_array></source>\n"
+              "<polylist count=\"1\"><p>0 0 0</p></polylist>"),
+          "COLLADA line 5: <polylist> has no <vcount>");
   auto scene = [](const std::string& nodes) {
     return "<?xml version=\"1.0\"?>\n<COLLADA version=\"1.4.1\">\n<library_visual_scenes>"
            "<visual_scene id=\"s\">" +
            nodes + "</visual_scene></library_visual_scenes></COLLADA>\n";
   };
-  WriteText(dir.File("self.dae"), scene("<node id=\"a\"><instance_node url=\"#a\"/></node>"));
-  ExpectRefused(dir.File("self.dae"), "COLLADA node 'a' contains itself");
-  WriteText(dir.File("parent.dae"),
-            scene("<node id=\"a\"><node id='b'><instance_node url=\"#a\"/></node></node>"));
-  ExpectRefused(dir.File("parent.dae"), "COLLADA node 'a' contains itself");
+  refused("self.dae", scene("<node id=\"a\"><instance_node url=\"#a\"/></node>"),
+          "COLLADA node 'a' contains itself");
+  refused("parent.dae",
+          scene("<node id=\"a\"><node id='b'><instance_node url=\"#a\"/></node></node>"),
+          "COLLADA node 'a' contains itself");
   std::string nested;
   for (int i = 0; i < 1001; ++i) nested += "<node>";
-  WriteText(dir.File("deep.dae"), scene(nested));
-  ExpectRefused(dir.File("deep.dae"), "nodes nested deeper than 1000");
+  refused("deep.dae", scene(nested), "nodes nested deeper than 1000");
   for (const auto& e : SupportedMeshExtensions()) EXPECT_EQ(e[0], '.');
 }
 
