@@ -143,6 +143,14 @@ void CheckImageBytes(const std::vector<uint8_t>& b, const std::string& context) 
            uint32_t(b[i + 3]);
   };
   if (b.size() >= 8 && std::memcmp(b.data(), kPng, 8) == 0) {
+    // The header first: its size decides what OpenCV allocates (it decodes at most 2^30 pixels).
+    if (b.size() >= 8 + 8 + 13 && std::memcmp(b.data() + 12, "IHDR", 4) == 0) {
+      const uint64_t w = be32(16), h = be32(20);
+      if (w == 0 || h == 0 || w * h > (uint64_t{1} << 30)) {
+        throw InputError(context + ": PNG header declares " + std::to_string(w) + "x" +
+                         std::to_string(h) + " pixels (expected 1 to 2^30 pixels)");
+      }
+    }
     size_t pos = 8;
     while (true) {
       if (pos + 12 > b.size()) throw InputError(context + ": truncated PNG (no IEND chunk)");

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -446,6 +447,29 @@ TEST_F(Tool, DamagedPngIsOurMessageNotLibpngs) {
   ExpectInputError("frame-000011.depth.png: PNG is truncated");
   const std::string err = ::testing::internal::GetCapturedStderr();
   EXPECT_EQ(err.find("libpng"), std::string::npos) << err;
+  ExpectNothingLeft();
+}
+
+TEST_F(Tool, PngDeclaringTooManyPixelsIsRefusedBeforeDecoding) {
+  WriteCapture(o_.capture_dir, 2, 8);
+  WriteLabelMe(root_ + "/l.json", "frame-000010.color.png", Rect("suction_success", 0, 0, 10, 10));
+  o_.label_specs = {root_ + "/l.json"};
+  // A well-formed header of 40000 x 40000 16-bit pixels (3.2 GB decoded) in a 57-byte file.
+  std::string png("\x89PNG\r\n\x1a\n", 8);
+  auto chunk = [&png](const std::string& type, const std::string& data) {
+    auto be32 = [](uint32_t v) {
+      return std::string{static_cast<char>(v >> 24), static_cast<char>(v >> 16),
+                         static_cast<char>(v >> 8), static_cast<char>(v)};
+    };
+    const std::string body = type + data;
+    const uint32_t crc = static_cast<uint32_t>(
+        crc32(0L, reinterpret_cast<const Bytef*>(body.data()), static_cast<uInt>(body.size())));
+    png += be32(static_cast<uint32_t>(data.size())) + body + be32(crc);
+  };
+  chunk("IHDR", std::string("\x00\x00\x9c\x40\x00\x00\x9c\x40\x10\x00\x00\x00\x00", 13));
+  chunk("IEND", "");
+  std::ofstream(o_.capture_dir + "/frame-000011.depth.png", std::ios::binary) << png;
+  ExpectInputError("frame-000011.depth.png: PNG header declares 40000x40000 pixels");
   ExpectNothingLeft();
 }
 

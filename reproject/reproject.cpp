@@ -9,6 +9,7 @@
 #include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -383,6 +384,11 @@ std::string PrepareOutputs(const ReprojectOptions& o, std::vector<std::string>* 
   return staging;
 }
 
+int64_t PixelsWithDepth(const Raster<float>& depth_m) {
+  return std::count_if(depth_m.data.begin(), depth_m.data.end(),
+                       [](float z) { return z > 0.0f && std::isfinite(z); });
+}
+
 // Labels of frame `target` from every labelled frame, nearest view first: a pixel takes the
 // label of the nearest labelled frame that reaches it.
 struct Propagated {
@@ -652,6 +658,12 @@ ReprojectReport RunReproject(const ReprojectOptions& options) {
   std::vector<LabelSet> hand_of_frame(n);
   for (const LabelGroup& g : groups) {
     data[g.frame].images = LoadFrameImages(frames[g.frame], capture);
+    if (PixelsWithDepth(data[g.frame].images.depth_m) == 0) {
+      throw InputError(frames[g.frame].depth_path + ": the labelled frame '" +
+                       frames[g.frame].name +
+                       "' has no pixel with depth (every value is 0 or marked invalid): its "
+                       "labels cannot be spread to other frames");
+    }
     hand_of_frame[g.frame] =
         LoadHandLabel(g.specs, data[g.frame].images.intrinsics.width,
                       data[g.frame].images.intrinsics.height, label_me, &report.warnings);
@@ -670,6 +682,13 @@ ReprojectReport RunReproject(const ReprojectOptions& options) {
       if (refine) data[i].cloud = std::make_unique<IcpCloud>(data[i].view(), options.icp_options);
       progress.Update(++loaded);
     });
+    for (int i = 0; i < n; ++i) {
+      if (PixelsWithDepth(data[i].images.depth_m) == 0) {
+        report.warnings.push_back(frames[i].depth_path + ": frame '" + frames[i].name +
+                                  "' has no pixel with depth (every value is 0 or marked "
+                                  "invalid): it gets no labels");
+      }
+    }
     // 2. Poses. Each frame's reference: the nearest labelled frame by the given poses.
     std::vector<Eigen::Matrix4d> given(n);
     for (int i = 0; i < n; ++i) given[i] = frames[i].world_from_cam;

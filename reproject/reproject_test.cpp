@@ -141,6 +141,35 @@ TEST_F(ReprojectTool, BadTargetFrameLeavesNoOutput) {
   }
 }
 
+TEST_F(ReprojectTool, FramesWithoutDepth) {
+  // A target frame whose depth is all 0: it gets no labels, and the report says so.
+  WritePngDepth16(options_.capture_dir + "/frame-000012.depth.png",
+                  Raster<float>(320, 240, 1, 0.0f), 1000);
+  const ReprojectReport r = RunReproject(options_);
+  bool warned = false;
+  for (const std::string& w : r.warnings) {
+    warned = warned || w.find(
+                           "frame-000012.depth.png: frame 'frame-000012' has no pixel with "
+                           "depth") != std::string::npos;
+  }
+  EXPECT_TRUE(warned);
+  // The labelled frame without depth: nothing can be spread, one error naming its depth file,
+  // and no output.
+  fs::remove_all(options_.out_dir);
+  WritePngDepth16(options_.capture_dir + "/frame-000011.depth.png",
+                  Raster<float>(320, 240, 1, 0.0f), 1000);
+  try {
+    RunReproject(options_);
+    ADD_FAILURE() << "a labelled frame without depth accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("frame-000011.depth.png: the labelled frame "
+                                         "'frame-000011' has no pixel with depth"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(options_.out_dir));
+}
+
 TEST_F(ReprojectTool, RefusesToOverwriteUnlessAsked) {
   fs::create_directories(options_.out_dir);
   std::ofstream(options_.out_dir + "/old.txt") << "x";
