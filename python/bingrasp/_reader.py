@@ -35,6 +35,35 @@ ANGLE_BIN_CENTRES_DEG = tuple(-90.0 + 15.0 * k for k in range(NUM_ANGLE_BINS))
 
 MAX_OPEN_FILES = 32
 
+# What a view holds (DESIGN.md "HDF5 scene file"): name -> (dtypes, shape); "H", "W" stand for
+# the view's height and width attributes. Label maps not listed are uint8 or uint16 H x W (a
+# registered labeler's own), scores float16 (or float32) H x W.
+_VIEW_ARRAYS = {
+    "rgb": (("uint8",), ("H", "W", 3)),
+    "depth": (("float32",), ("H", "W")),
+    "depth_gt": (("float32",), ("H", "W")),
+    "instance": (("uint16",), ("H", "W")),
+    "normals": (("float16", "int8"), ("H", "W", 3)),
+    "material": (("uint8",), ("H", "W")),
+    "K": (("float64",), (3, 3)),
+    "distortion": (("float64",), (5,)),
+    "world_from_cam": (("float64",), (4, 4)),
+}
+_LABEL_ARRAYS = {
+    "suction": (("uint8",), ("H", "W")),
+    "suction_mode": (("uint8",), ("H", "W")),
+    "finger": (("uint8",), ("H", "W")),
+    "finger_push": (("uint8",), ("H", "W")),
+    "finger_angles": (("uint16",), ("H", "W")),
+    "region": (("uint8",), ("H", "W")),
+}
+_OTHER_LABEL = (("uint8", "uint16"), ("H", "W"))
+_SCORE = (("float16", "float32"), ("H", "W"))
+# The maps that hold label classes (BACKGROUND, SUCCESS, FAILURE, IGNORE).
+_CLASS_MAPS = ("suction", "finger")
+_IS_CLASS = np.zeros(256, dtype=bool)
+_IS_CLASS[[BACKGROUND, SUCCESS, FAILURE, IGNORE]] = True
+
 _SCENE_RE = re.compile(r"scene_(\d+)\.h5$")
 
 
@@ -113,6 +142,29 @@ def _check_version(f, path):
         )
 
 
+def _read_checked(path, dataset, where, spec, height, width):
+    """Reads an h5py dataset after checking its dtype and shape against `spec`."""
+    dtypes, dims = spec
+    shape = tuple(height if d == "H" else width if d == "W" else d for d in dims)
+    if dataset.dtype.name not in dtypes or tuple(dataset.shape) != shape:
+        raise BingraspFormatError(
+            "%s: %s is %s %s, expected %s %s"
+            % (path, where, dataset.dtype.name, "x".join(map(str, dataset.shape)) or "scalar",
+               " or ".join(dtypes), "x".join(map(str, shape)))
+        )
+    return dataset[()]
+
+
+def _check_classes(path, where, labels):
+    bad = ~_IS_CLASS[labels]
+    if bad.any():
+        v, u = np.argwhere(bad)[0]
+        raise BingraspFormatError(
+            "%s: %s pixel (u %d, v %d) has value %d; label classes are 0 background, 1 success, "
+            "2 failure, 255 ignore" % (path, where, u, v, labels[v, u])
+        )
+
+
 def _attr_str(value):
     if isinstance(value, bytes):
         return value.decode("utf-8")
@@ -140,9 +192,10 @@ class ObjectInfo:
 class _GroupMaps(collections.abc.Mapping):
     """labels/ or scores/ of one view as a read-on-access mapping name -> numpy array."""
 
-    def __init__(self, path, group):
+    def __init__(self, path, group, view):
         self._path = path
         self._group = group
+        self._view = view
 
     def _g(self):
         f = _handles.get(self._path)
@@ -152,7 +205,16 @@ class _GroupMaps(collections.abc.Mapping):
         g = self._g()
         if g is None or name not in g:
             raise KeyError("%s: no %s/%s" % (self._path, self._group, name))
-        return g[name][()]
+        where = "%s/%s" % (self._group, name)
+        if self._group.endswith("/scores"):
+            spec = _SCORE
+        else:
+            spec = _LABEL_ARRAYS.get(name, _OTHER_LABEL)
+        height, width = self._view.height, self._view.width
+        value = _read_checked(self._path, g[name], where, spec, height, width)
+        if name in _CLASS_MAPS and not self._group.endswith("/scores"):
+            _check_classes(self._path, where, value)
+        return value
 
     def __iter__(self):
         g = self._g()
@@ -184,7 +246,8 @@ class View:
         g = _handles.get(self.scene.path)[self._group]
         if name not in g:
             raise KeyError("%s: view %s has no %s" % (self.scene.path, self.name, name))
-        return g[name][()]
+        return _read_checked(self.scene.path, g[name], "%s/%s" % (self._group, name),
+                             _VIEW_ARRAYS[name], self.height, self.width)
 
     def has(self, name):
         return name in _handles.get(self.scene.path)[self._group]
@@ -199,23 +262,31 @@ class View:
     distortion = property(lambda self: self._read("distortion"), doc="k1 k2 p1 p2 k3")
     world_from_cam = property(lambda self: self._read("world_from_cam"), doc="4 x 4 float64")
 
+    def _size_attr(self, name):
+        attrs = _handles.get(self.scene.path)[self._group].attrs
+        if name not in attrs:
+            raise BingraspFormatError(
+                "%s: %s has no '%s' attribute" % (self.scene.path, self._group, name)
+            )
+        return int(attrs[name])
+
     @property
     def width(self):
-        return int(_handles.get(self.scene.path)[self._group].attrs["width"])
+        return self._size_attr("width")
 
     @property
     def height(self):
-        return int(_handles.get(self.scene.path)[self._group].attrs["height"])
+        return self._size_attr("height")
 
     @property
     def labels(self):
         """Label maps of the selected label set (scene file or sidecar): name -> array."""
-        return _GroupMaps(self.scene.labels_path, self._group + "/labels")
+        return _GroupMaps(self.scene.labels_path, self._group + "/labels", self)
 
     @property
     def scores(self):
         """Score maps (float16) of the selected label set: name -> array."""
-        return _GroupMaps(self.scene.labels_path, self._group + "/scores")
+        return _GroupMaps(self.scene.labels_path, self._group + "/scores", self)
 
     def __repr__(self):
         return "View(%s, %s)" % (self.scene.path, self.name)
@@ -254,10 +325,14 @@ class Scene:
     def num_views(self):
         if self._num_views is None:
             f = self._file()
-            self._num_views = len(f["views"]) if "views" in f else 0
+            if "views" not in f:
+                raise BingraspFormatError("%s: has no 'views' group" % self.path)
+            self._num_views = len(f["views"])
             if self.labels_path != self.path:
                 side = _handles.get(self.labels_path)
-                n = len(side["views"]) if "views" in side else 0
+                if "views" not in side:
+                    raise BingraspFormatError("%s: has no 'views' group" % self.labels_path)
+                n = len(side["views"])
                 if n != self._num_views:
                     raise BingraspFormatError(
                         "%s: holds labels for %d views but %s has %d views"
@@ -364,6 +439,10 @@ class Dataset:
                     self.manifest = json.load(fh)
             except ValueError as e:
                 raise BingraspFormatError("%s: malformed JSON (%s)" % (mpath, e)) from None
+            if not isinstance(self.manifest, dict):
+                raise BingraspFormatError(
+                    "%s: expected a JSON object, got a %s" % (mpath, type(self.manifest).__name__)
+                )
             if self.manifest.get("format_version") != FORMAT_VERSION:
                 raise BingraspFormatError(
                     "%s: has format_version %r; this reader understands %d"
@@ -437,8 +516,10 @@ class Dataset:
             return list(self.scenes)
         if name not in self.splits:
             have = ", ".join(sorted(self.splits)) or "none (run `bingrasp-dataset split`)"
+            where = "dataset.json" if self.manifest else "the folder (it has no dataset.json)"
             raise BingraspFormatError(
-                "%s: no split '%s' in dataset.json (have: %s)" % (self.root, name, have)
+                "%s: no split '%s' in %s (have: %s; \"all\" is every scene)"
+                % (self.root, name, where, have)
             )
         return [self.scenes[i] for i in self.splits[name]]
 

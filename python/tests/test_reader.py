@@ -137,6 +137,45 @@ def test_bad_inputs_name_the_file(tmp_path):
         bingrasp.open_scene(str(tmp_path / "v9.h5"))
 
 
+def _rewrite(path, name, value):
+    with h5py.File(path, "a") as f:
+        del f[name]
+        f[name] = value
+
+
+@pytest.mark.parametrize("case, message", [
+    ("depth_shape", r"views/000/depth is float32 3x3, expected float32 120x160"),
+    ("suction_dtype", r"views/000/labels/suction is float64 120x160, expected uint8 120x160"),
+    ("suction_value", r"views/000/labels/suction pixel \(u 4, v 2\) has value 7; label classes"),
+    ("score_shape", r"views/000/scores/suction_seal is float16 120x1, expected float16 or float32"),
+    ("no_views", r"scene_000000.h5: has no 'views' group"),
+    ("json_list", r"dataset.json: expected a JSON object, got a list"),
+])
+def test_malformed_files_name_the_array_and_what_was_expected(mini_dataset, tmp_path, case,
+                                                               message):
+    root = _copy_dataset(mini_dataset, str(tmp_path / "ds"))
+    scene = os.path.join(root, "scenes", "scene_000000.h5")
+    if case == "depth_shape":
+        _rewrite(scene, "views/000/depth", np.zeros((3, 3), np.float32))
+    elif case == "suction_dtype":
+        _rewrite(scene, "views/000/labels/suction", np.zeros((120, 160), np.float64))
+    elif case == "suction_value":
+        labels = np.zeros((120, 160), np.uint8)
+        labels[2, 4] = 7
+        _rewrite(scene, "views/000/labels/suction", labels)
+    elif case == "score_shape":
+        _rewrite(scene, "views/000/scores/suction_seal", np.zeros((120, 1), np.float16))
+    elif case == "no_views":
+        with h5py.File(scene, "a") as f:
+            del f["views"]
+    elif case == "json_list":
+        with open(os.path.join(root, "dataset.json"), "w") as fh:
+            fh.write("[1, 2]")
+    with pytest.raises(bingrasp.BingraspFormatError, match=message):
+        view = bingrasp.open_dataset(root).views[0]
+        view.depth, view.labels["suction"], view.scores["suction_seal"]
+
+
 def test_pip_installs_the_package_offline(tmp_path):
     """`pip install ./python` into a venv that sees Debian's h5py/numpy, with no index."""
     import subprocess
