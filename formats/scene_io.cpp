@@ -18,6 +18,7 @@
 #include "formats/cli.h"
 #include "formats/error.h"
 #include "formats/image_io.h"
+#include "formats/labels.h"
 #include "formats/parallel.h"
 #include "formats/scene_validate.h"
 
@@ -781,6 +782,57 @@ class Reader {
 };
 
 // labels/ and scores/ of the view group `g` (a scene file's or a sidecar's).
+// The values the label maps of DESIGN.md may hold (formats/labels.h); maps of other names are
+// a registered labeler's own. Another value means the file was damaged or not written by us.
+void CheckLabelValues(const Reader& r, const std::string& g, const ViewRecord& v) {
+  struct Rule {
+    const char* name;
+    std::vector<uint8_t> values;
+    const char* meaning;
+  };
+  static const char* kClasses = "a label class: 0 background, 1 success, 2 failure, 255 ignore";
+  static const Rule kRules[] = {
+      {"suction", {kLabelBackground, kLabelSuccess, kLabelFailure, kLabelIgnore}, kClasses},
+      {"finger", {kLabelBackground, kLabelSuccess, kLabelFailure, kLabelIgnore}, kClasses},
+      {"region",
+       {kRegionInterior, kRegionEdge, kRegionCorner, kLabelIgnore},
+       "0 interior, 1 edge, 2 corner or 255 outside"},
+      {"suction_mode",
+       {kSuctionModeNone, kSuctionModePlain, kSuctionModeAvoidance},
+       "0 none, 1 plain or 2 avoidance"},
+      {"finger_push", {0, 1}, "0 or 1"},
+  };
+  auto fail = [&](const std::string& name, const auto& m, size_t i, const std::string& what) {
+    r.Fail(g + "/labels/" + name + ": pixel (u " + std::to_string(i % m.width) + ", v " +
+           std::to_string(i / m.width) + ") holds " + what);
+  };
+  for (const Rule& rule : kRules) {
+    const auto it = v.labels_u8.find(rule.name);
+    if (it == v.labels_u8.end()) continue;
+    bool ok[256] = {};
+    for (uint8_t x : rule.values) ok[x] = true;
+    const Raster<uint8_t>& m = it->second;
+    for (size_t i = 0; i < m.data.size(); ++i) {
+      if (!ok[m.data[i]]) {
+        fail(rule.name, m, i,
+             std::to_string(m.data[i]) + " (expected " + std::string(rule.meaning) + ")");
+      }
+    }
+  }
+  const auto angles = v.labels_u16.find("finger_angles");
+  if (angles != v.labels_u16.end()) {
+    const Raster<uint16_t>& m = angles->second;
+    for (size_t i = 0; i < m.data.size(); ++i) {
+      if (m.data[i] >> kNumAngleBins) {
+        fail("finger_angles", m, i,
+             std::to_string(m.data[i]) + " (expected a mask of the " +
+                 std::to_string(kNumAngleBins) + " angle bins, below " +
+                 std::to_string(1 << kNumAngleBins) + ")");
+      }
+    }
+  }
+}
+
 void ReadViewLabels(const Reader& r, const std::string& g, ViewRecord* v) {
   v->labels_u8.clear();
   v->labels_u16.clear();
@@ -798,6 +850,7 @@ void ReadViewLabels(const Reader& r, const std::string& g, ViewRecord* v) {
   for (const auto& name : r.Children(g + "/scores")) {
     v->scores[name] = r.Image<float>(g + "/scores/" + name, 1);
   }
+  CheckLabelValues(r, g, *v);
 }
 
 // Opens an existing HDF5 file read-only; `what` names it in the message when it is not one.

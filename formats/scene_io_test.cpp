@@ -304,6 +304,23 @@ TEST(SceneIo, ReaderRefusesInconsistentScenesNamingTheDataset) {
        "/views/000/instance: holds instance id 9 but the scene has 3 object(s)"},
       {"material class", [](SceneRecord* s) { s->views[0].material.at(0, 0) = 7; },
        "/views/000/material: holds 7"},
+      {"suction class",
+       [](SceneRecord* s) {
+         s->views[1].labels_u8["suction"] = Raster<uint8_t>(40, 30, 1, kLabelFailure);
+         s->views[1].labels_u8["suction"].at(5, 2) = 7;
+       },
+       "/views/001/labels/suction: pixel (u 5, v 2) holds 7 (expected a label class"},
+      {"suction mode",
+       [](SceneRecord* s) {
+         s->views[0].labels_u8["suction_mode"] = Raster<uint8_t>(40, 30, 1, 3);
+       },
+       "/views/000/labels/suction_mode: pixel (u 0, v 0) holds 3 (expected 0 none"},
+      {"angle bit 12",
+       [](SceneRecord* s) {
+         s->views[0].labels_u16["finger_angles"] = Raster<uint16_t>(40, 30, 1, 0);
+         s->views[0].labels_u16["finger_angles"].at(39, 29) = 1 << 12;
+       },
+       "/views/000/labels/finger_angles: pixel (u 39, v 29) holds 4096"},
       {"zero views", [](SceneRecord* s) { s->views.clear(); }, "/views: holds no views"},
       {"zero width",
        [](SceneRecord* s) {
