@@ -439,11 +439,43 @@ void LabelSuction(const SceneGeometry& geometry, const GripperModel& gripper,
     //    side of 0.5 its neighbourhood is on);
     //  - other corners: those lattice points agree in label, mode and verdict as well (a
     //    verdict boundary one lattice step away can reach into the cell between its corners).
+    // Where the corners and those lattice points all failed, on the same side of 0.5 in the
+    // seal, but not for the same reason (or mode, or wrench verdict), the pixel's own proof
+    // decides as above: its label and mode are then the exact ones, its wrench score is
+    // computed at the pixel (it is analytic) and its seal score is the corners' bilinear one.
     // Any other pixel is evaluated exactly; so are cells whose corners failed the seal alone:
     // whether the cup is obstructed, and whether the avoidance configuration then fits and
     // seals, can change on a line one pixel wide that no lattice sees (all refine 2 vs 1
     // differences on the sample and YCB scenes were such lines; with these rules there were
     // none, tests/refine_test.sh). Reads lattice pixels only, so rows are independent.
+    // True when the cell's four corners see object `id` and they and the lattice points of the
+    // eight neighbouring cells that see it all failed, on the same side of 0.5 in the seal, and
+    // not every corner failed the seal alone (a cell of seal failures is evaluated: a pixel
+    // there seldom has the collision its proof needs).
+    auto FailuresAround = [&](int u0, int v0, uint32_t id) {
+      if (u0 + step >= w || v0 + step >= h) return false;
+      const int seal_bit = verdict.at(u0, v0) & kSealHolds;
+      bool seal_alone = true;
+      for (int j = -1; j <= 2; ++j) {
+        for (int i = -1; i <= 2; ++i) {
+          const int cu = u0 + i * step, cv = v0 + j * step;
+          if (cu < 0 || cv < 0 || cu >= w || cv >= h) continue;
+          const bool corner = i >= 0 && i <= 1 && j >= 0 && j <= 1;
+          if (surface.at(cu, cv).id != id) {
+            if (corner) return false;
+            continue;
+          }
+          const int vd = verdict.at(cu, cv);
+          if (label.at(cu, cv) != kLabelFailure || (vd & kSealHolds) != seal_bit) return false;
+          if (corner) {
+            seal_alone = seal_alone &&
+                         (vd & kFailureBits) == static_cast<int>(SuctionFailure::kSeal) &&
+                         (vd & kWrenchHolds) != 0;
+          }
+        }
+      }
+      return !seal_alone;
+    };
     ParallelRows(h, threads, [&](int row_begin, int row_end) {
       SuctionEvaluator::Scratch scratch;
       for (int v = row_begin; v < row_end; ++v) {
@@ -476,23 +508,41 @@ void LabelSuction(const SceneGeometry& geometry, const GripperModel& gripper,
                       verdict.at(cu, cv) == verdict.at(u0, v0);
             }
           }
-          if (agree && proven) {
-            // The pixel's reach and wrench, then its sweeps; its plain seal is what it skips.
-            Eigen::Vector3d p, n;
-            point_normal(u, v, &p, &n);
-            agree = evaluator.FailsWhateverTheSeal(p, n, id, surface.reference_approach_world,
-                                                   &scratch);
-          }
-          if (!agree) {
-            evaluate(u, v, &scratch);
-            continue;
-          }
           const float fu = static_cast<float>(u - u0) / step,
                       fv = static_cast<float>(v - v0) / step;
           auto lerp = [&](const Raster<float>& s) {
             return (1 - fv) * ((1 - fu) * s.at(u0, v0) + fu * s.at(u1, v0)) +
                    fv * ((1 - fu) * s.at(u0, v1) + fu * s.at(u1, v1));
           };
+          bool proof_tried = false;
+          Eigen::Vector3d p, n;
+          if (agree && proven) {
+            // The pixel's reach and wrench, then its sweeps; its plain seal is what it skips.
+            point_normal(u, v, &p, &n);
+            agree = evaluator.FailsWhateverTheSeal(p, n, id, surface.reference_approach_world,
+                                                   &scratch);
+            proof_tried = true;
+          }
+          if (!agree && !proof_tried && FailuresAround(u0, v0, id)) {
+            // Failures all around, for different reasons: the pixel's own proof decides its
+            // label; its wrench is computed, its plain seal interpolated (every lattice point
+            // around is on the same side of 0.5).
+            point_normal(u, v, &p, &n);
+            if (evaluator.FailsWhateverTheSeal(p, n, id, surface.reference_approach_world,
+                                               &scratch)) {
+              bool wrench_ok = false;
+              label.at(u, v) = kLabelFailure;
+              mode.at(u, v) = kSuctionModeNone;
+              seal.at(u, v) = lerp(seal);
+              wrench.at(u, v) =
+                  static_cast<float>(evaluator.WrenchScore(p, -n.normalized(), id, &wrench_ok));
+              continue;
+            }
+          }
+          if (!agree) {
+            evaluate(u, v, &scratch);
+            continue;
+          }
           label.at(u, v) = label.at(u0, v0);
           mode.at(u, v) = mode.at(u0, v0);
           seal.at(u, v) = lerp(seal);

@@ -390,6 +390,79 @@ TEST(Suction, LabelsDoNotDependOnThreadsAndStrideSamplesMatch) {
   }
 }
 
+TEST(Suction, RefinementProvesFailuresOfMixedReasonsPixelByPixel) {
+  // Boxes against the wall and beside a tall one, a lying cylinder: cells whose corners fail
+  // for different reasons (seal at the edges, collision by the walls, reach on the cylinder's
+  // flanks). Their pixels' labels are the exact ones (refine_step 1); where a pixel's own
+  // proof decides, its wrench score is computed there (exact) and its seal score is the
+  // corners' bilinear one, on the side of 0.5 every corner is on.
+  TestScene scene;
+  scene.Add("wall_box", MakeBox({0.1, 0.1, 0.05}), 0.05, Translation(0.15, 0, 0.025));
+  scene.Add("low", MakeBox({0.08, 0.08, 0.03}), 0.05, Translation(-0.05, 0, 0.015));
+  scene.Add("tall", MakeBox({0.04, 0.08, 0.12}), 0.05, Translation(-0.115, 0, 0.06));
+  scene.Add("cylinder", MakeCylinder(0.025, 0.2), 0.1, LyingCylinderPose(0.0, -0.12, 0.025, 0.2));
+  scene.Add("ball", MakeSphere(0.04), 1.2, Translation(0.1, 0.1, 0.04));
+  scene.Add("heavy", MakeBox({0.06, 0.06, 0.04}), 2.5, Translation(-0.02, 0.11, 0.02));
+  const SceneGeometry& g = scene.Build();
+  const ViewRecord view = TopDownView({0, -0.02, 0.6}, 480, 360, 450.0);
+  AnnotateOptions exact_options;
+  exact_options.refine_step = 1;
+  const Labelled exact = Label(g, view, GripperModel(), 2, exact_options);
+  const Labelled refined = Label(g, view);  // refine_step 2
+  for (const char* name : {"suction", "suction_mode"}) {
+    EXPECT_EQ(exact.view.labels_u8.at(name).data, refined.view.labels_u8.at(name).data) << name;
+  }
+  const Raster<float>& seal = refined.view.scores.at("suction_seal");
+  const Raster<float>& wrench = refined.view.scores.at("suction_wrench");
+  const Raster<float>& exact_seal = exact.view.scores.at("suction_seal");
+  const Raster<float>& exact_wrench = exact.view.scores.at("suction_wrench");
+  // Each lattice point's failure reason, from the evaluator itself.
+  const AnnotateOptions options;
+  const SuctionEvaluator evaluator(g, GripperModel(), options);
+  SuctionEvaluator::Scratch scratch;
+  const SurfaceMap& surface = refined.surface;
+  const Eigen::Vector3d cam = view.world_from_cam.topRightCorner<3, 1>();
+  auto reason = [&](int u, int v) {
+    const RayHit& hit = surface.at(u, v);
+    if (hit.id == kHitNone || hit.id > g.objects.size()) return -1;
+    const Eigen::Vector3d p = surface.point_world[v * surface.width + u].cast<double>();
+    const Eigen::Vector3d n = SurfaceNormalAt(g, options, hit, (p - cam).normalized());
+    const SuctionResult r =
+        evaluator.Evaluate(p, n, hit.id, surface.reference_approach_world, &scratch);
+    return r.label == kLabelFailure ? static_cast<int>(r.failure) : -1;
+  };
+  int mixed = 0, interpolated = 0, inconsistent = 0;
+  for (int v = 0; v + 2 < seal.height; ++v) {
+    for (int u = 0; u + 2 < seal.width; ++u) {
+      if ((u % 2 == 0 && v % 2 == 0) || surface.at(u, v).id == kHitNone ||
+          surface.at(u, v).id > g.objects.size()) {
+        continue;
+      }
+      const int u0 = u - u % 2, v0 = v - v % 2;
+      const int r[4] = {reason(u0, v0), reason(u0 + 2, v0), reason(u0, v0 + 2),
+                        reason(u0 + 2, v0 + 2)};
+      if (*std::min_element(r, r + 4) < 0 ||
+          *std::min_element(r, r + 4) == *std::max_element(r, r + 4)) {
+        continue;  // not four failures of different reasons
+      }
+      ++mixed;
+      if (seal.at(u, v) == exact_seal.at(u, v)) continue;  // evaluated exactly
+      ++interpolated;
+      inconsistent += refined.view.labels_u8.at("suction").at(u, v) != kLabelFailure;
+      inconsistent += wrench.at(u, v) != exact_wrench.at(u, v);
+      const bool holds = seal.at(u, v) >= 0.5f;
+      for (int k = 0; k < 4; ++k) {
+        const int cu = u0 + 2 * (k % 2), cv = v0 + 2 * (k / 2);
+        inconsistent += (seal.at(cu, cv) >= 0.5f) != holds;
+      }
+    }
+  }
+  // Measured: 1,416 pixels in such cells, 321 of them proven and interpolated (0 before).
+  EXPECT_GT(mixed, 300);
+  EXPECT_GT(interpolated, 100);
+  EXPECT_EQ(inconsistent, 0);
+}
+
 // ---- golden label maps of a small fixed scene (regenerate with scripts/regen-golden) ----
 
 SceneRecord* GoldenScene(TestScene* scene) {
