@@ -26,6 +26,9 @@ void FingerLabelOptions::Declare(OptionTable* t) {
   t->Add("exact_cache", &exact_cache,
          "reuse exact contact checks between grasps of the same target that share the closing "
          "line, both contact cells and the tip level (false: the same labels, slower)");
+  t->Add("push", &push,
+         "label finger_push: a second pass, walls removed, over the pixels without a successful "
+         "angle (false: no labels/finger_push map; the other finger labels are the same)");
 }
 
 FingerLabelOptions FingerLabelOptions::FromConfig(const ConfigMap& c) {

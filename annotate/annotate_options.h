@@ -28,6 +28,9 @@ struct FingerLabelOptions {
   // line, both contact cells and the tip level (false: every check casts its own rays; the
   // same labels, slower: a way to check that).
   bool exact_cache = true;
+  // labels/finger_push: the second pass over the pixels without a successful angle, bin walls
+  // removed (about 45 % of the finger labels' time). false: no push pass, no finger_push map.
+  bool push = true;
 
   void Declare(OptionTable* table);  // the one declaration of every key (annotate_options.cpp)
   static FingerLabelOptions FromConfig(const ConfigMap& section);

@@ -1155,19 +1155,21 @@ void FingerLabeler::Run(int threads, int stride_option, ViewRecord* view, Finger
       });
     };
     run_tasks(tasks_, false);
-    // Push candidates: only pixels without any success, once more with the walls removed.
-    std::vector<bool> failed(pixels_.size(), true);
-    for (size_t s = 0; s < pixels_.size(); ++s) {
-      for (int k = 0; k < kNumAngleBins; ++k) {
-        if (results[ResultIndex(s, k)].quality >= 0.0f) failed[s] = false;
+    if (options_.push) {
+      // Push candidates: only pixels without any success, once more with the walls removed.
+      std::vector<bool> failed(pixels_.size(), true);
+      for (size_t s = 0; s < pixels_.size(); ++s) {
+        for (int k = 0; k < kNumAngleBins; ++k) {
+          if (results[ResultIndex(s, k)].quality >= 0.0f) failed[s] = false;
+        }
       }
+      for (AngleTask& task : tasks_) {
+        task.items.erase(std::remove_if(task.items.begin(), task.items.end(),
+                                        [&](const PixelTask& item) { return !failed[item.slot]; }),
+                         task.items.end());
+      }
+      run_tasks(tasks_, true);
     }
-    for (AngleTask& task : tasks_) {
-      task.items.erase(std::remove_if(task.items.begin(), task.items.end(),
-                                      [&](const PixelTask& item) { return !failed[item.slot]; }),
-                       task.items.end());
-    }
-    run_tasks(tasks_, true);
     if (stats != nullptr) {
       for (const FingerLabelStats& s : worker_stats) {
         stats->candidates += s.candidates;
@@ -1220,7 +1222,11 @@ void FingerLabeler::Run(int threads, int stride_option, ViewRecord* view, Finger
       });
   view->labels_u8["finger"] = std::move(label);
   view->labels_u16["finger_angles"] = std::move(angles);
-  view->labels_u8["finger_push"] = std::move(push);
+  if (options_.push) {
+    view->labels_u8["finger_push"] = std::move(push);
+  } else {
+    view->labels_u8.erase("finger_push");  // none of an earlier labelling either
+  }
   view->scores["finger_width"] = std::move(width);
   view->scores["finger_depth"] = std::move(depth);
   view->scores["finger_angle"] = std::move(angle);

@@ -59,7 +59,8 @@
 // Only (pixel, angle) pairs with a wall cell under the gripper's reach (both fingers' outer
 // windows and the closing line between them) are tried again: elsewhere no cell is removed,
 // so nothing changes (before, the second pass also passed pixels 90 mm from any wall,
-// through its plainer handling of a neighbour near the pads).
+// through its plainer handling of a neighbour near the pads). FingerLabelOptions::push false
+// skips this pass and writes no labels/finger_push.
 #pragma once
 
 #include <cstdint>

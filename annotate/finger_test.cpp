@@ -555,6 +555,32 @@ TEST(FingerLabels, CachedExactChecksGiveTheLabelsOfUncachedOnes) {
   EXPECT_GT(pushed, 50);  // the walls are in reach of the outer objects
 }
 
+// annotate.finger_label.push false: no push pass and no labels/finger_push map (also none left
+// from an earlier labelling of the view); every other finger map is the one with push.
+TEST(FingerLabels, PushOffLeavesOutThePushMapOnly) {
+  TestScene scene;
+  BuildSmallScene(&scene);
+  const SceneGeometry& geometry = scene.Build();
+  const ViewRecord view = SmallSceneView();
+  const SurfaceMap surface = CastPrimary(geometry, view.intrinsics, view.world_from_cam,
+                                         ApproachReference::kCameraAxis, 2);
+  ViewRecord with = view, without = view;
+  AnnotateOptions options;
+  LabelFinger(geometry, GripperModel(), options, surface, 2, &with);
+  int pushed = 0;
+  for (uint8_t push : with.labels_u8.at("finger_push").data) pushed += push;
+  EXPECT_GT(pushed, 5);  // the box against the +x wall
+  without.labels_u8["finger_push"] = with.labels_u8.at("finger_push");  // an earlier labelling
+  options.finger_label.push = false;
+  LabelFinger(geometry, GripperModel(), options, surface, 2, &without);
+  EXPECT_EQ(without.labels_u8.count("finger_push"), 0u);
+  EXPECT_EQ(with.labels_u8.at("finger").data, without.labels_u8.at("finger").data);
+  EXPECT_EQ(with.labels_u16.at("finger_angles").data, without.labels_u16.at("finger_angles").data);
+  for (const char* name : {"finger_width", "finger_depth", "finger_angle"}) {
+    EXPECT_EQ(with.scores.at(name).data, without.scores.at(name).data) << name;
+  }
+}
+
 TEST(FingerLabels, StrideLabelsBlocksFromTheirCorner) {
   TestScene scene;
   scene.Add("cylinder", MakeCylinder(0.025, 0.08), 0.2, Translation(0.0, 0.0, 0.0));

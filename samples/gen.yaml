@@ -141,3 +141,4 @@ annotate:                        # analytic labels (annotate/annotate.h); bingra
     max_grid_cells: 2048         # per side; a coarser cell beyond it
     refine_step: 2               # a 2-pixel lattice first, then exact wherever a cell's bins disagree
     exact_cache: true            # reuse exact contact rays of the same target's grasps (false: same labels, slower)
+    push: true                   # labels/finger_push (false: no push pass, no map; ~45 % of the finger time)
