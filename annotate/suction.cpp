@@ -448,11 +448,12 @@ void LabelSuction(const SceneGeometry& geometry, const GripperModel& gripper,
     // seals, can change on a line one pixel wide that no lattice sees (all refine 2 vs 1
     // differences on the sample and YCB scenes were such lines; with these rules there were
     // none, tests/refine_test.sh). Reads lattice pixels only, so rows are independent.
-    // True when the cell's four corners see object `id` and they and the lattice points of the
-    // eight neighbouring cells that see it all failed, on the same side of 0.5 in the seal, and
-    // not every corner failed the seal alone (a cell of seal failures is evaluated: a pixel
-    // there seldom has the collision its proof needs).
-    auto FailuresAround = [&](int u0, int v0, uint32_t id) {
+    //
+    // failures_around: true when the cell's four corners see object `id` and they and the lattice
+    // points of the eight neighbouring cells that see it all failed, on the same side of 0.5 in the
+    // seal, and not every corner failed the seal alone (a cell of seal failures is evaluated: a
+    // pixel there seldom has the collision its proof needs).
+    auto failures_around = [&](int u0, int v0, uint32_t id) {
       if (u0 + step >= w || v0 + step >= h) return false;
       const int seal_bit = verdict.at(u0, v0) & kSealHolds;
       bool seal_alone = true;
@@ -523,7 +524,7 @@ void LabelSuction(const SceneGeometry& geometry, const GripperModel& gripper,
                                                    &scratch);
             proof_tried = true;
           }
-          if (!agree && !proof_tried && FailuresAround(u0, v0, id)) {
+          if (!agree && !proof_tried && failures_around(u0, v0, id)) {
             // Failures all around, for different reasons: the pixel's own proof decides its
             // label; its wrench is computed, its plain seal interpolated (every lattice point
             // around is on the same side of 0.5).
