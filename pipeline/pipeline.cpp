@@ -165,6 +165,18 @@ SceneRecord ProcessScene(const GenContext& context, int64_t scene_index, StageTi
   scene.objects = std::move(settled.objects);
   scene.bin = settled.bin;
   scene.physics = settled.physics;
+  if (scene.objects.empty() && scene.physics.spawned_objects > 0) {
+    // An empty bin is not what was asked for: the scene fails (recorded, retried by --resume).
+    char what[320];
+    std::snprintf(what, sizeof(what),
+                  "none of the %d objects dropped stayed in the bin (inner %.3f x %.3f m, walls "
+                  "%.3f m): each ended outside it or on a wall top. Check bin.inner_size_x_m, "
+                  "bin.inner_size_y_m and bin.wall_height_m against the objects' sizes "
+                  "(objects.scale_jitter)",
+                  scene.physics.spawned_objects, scene.bin.inner_size_m.x(),
+                  scene.bin.inner_size_m.y(), scene.bin.inner_size_m.z());
+    throw WorkError(what);
+  }
   StageTimes local;
   local.physics_s = NowS() - t0;
 

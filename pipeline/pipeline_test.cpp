@@ -98,5 +98,39 @@ TEST(PipelineTest, GenWritesSettledScenesAndDatasetJson) {
   unsetenv("BINGRASP_CACHE_DIR");
 }
 
+// A bin too small for any object: every object drops out of it. Such a scene would be an
+// empty bin, which is not what was asked for: it fails, saying why, and the run fails (exit 1).
+TEST(PipelineTest, SceneWhoseObjectsAllLeaveTheBinFailsSayingWhy) {
+  TempDir dir;
+  const std::string samples = SourceDir() + "/samples/objects.yaml";
+  if (!fs::exists(samples)) GTEST_SKIP() << samples << " missing (made by the formats issue)";
+  GenCommand command;
+  command.config_path = SourceDir() + "/samples/gen.yaml";
+  command.objects_path = samples;
+  command.out_dir = (dir.path() / "out").string();
+  command.scenes = 1;
+  command.jobs = 1;
+  command.quiet = true;
+  command.labels = false;
+  command.sets = {"bin.inner_size_x_m=[0.05, 0.05]", "bin.inner_size_y_m=[0.05, 0.05]",
+                  "objects.count=[6, 6]", "camera.views=1"};
+  setenv("BINGRASP_CACHE_DIR", (dir.path() / "cache").c_str(), 1);
+  try {
+    RunGen(command);
+    ADD_FAILURE() << "a run whose only scene failed succeeded";
+  } catch (const WorkError& e) {  // exit 1
+    EXPECT_NE(std::string(e.what()).find("1 scene(s) failed"), std::string::npos) << e.what();
+  }
+  unsetenv("BINGRASP_CACHE_DIR");
+  EXPECT_FALSE(fs::exists(dir.path() / "out" / "scenes" / "scene_000000.h5"));
+  const fs::path marker = dir.path() / "out" / "scenes" / "scene_000000.failed";
+  ASSERT_TRUE(fs::exists(marker));
+  std::ifstream in(marker);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("none of the 6 objects dropped stayed in the bin (inner 0.050 x 0.050 m"),
+            std::string::npos)
+      << text;
+}
+
 }  // namespace
 }  // namespace bingrasp
