@@ -52,18 +52,24 @@ TEST(PipelineTest, UnreadableMeshFailsBeforeAnySimulationNamingTheMesh) {
   EXPECT_FALSE(fs::exists(dir.path() / "out" / "scenes")) << "work started before the check";
 }
 
+// A quiet, label-free gen of `scenes` sample scenes into dir/out.
+GenCommand SampleGen(const TempDir& dir, int scenes, int jobs) {
+  GenCommand command;
+  command.config_path = SourceDir() + "/samples/gen.yaml";
+  command.objects_path = SourceDir() + "/samples/objects.yaml";
+  command.out_dir = (dir.path() / "out").string();
+  command.scenes = scenes;
+  command.jobs = jobs;
+  command.quiet = true;
+  command.labels = false;
+  return command;
+}
+
 TEST(PipelineTest, GenWritesSettledScenesAndDatasetJson) {
   TempDir dir;
   const std::string samples = SourceDir() + "/samples/objects.yaml";
   if (!fs::exists(samples)) GTEST_SKIP() << samples << " missing (made by the formats issue)";
-  GenCommand command;
-  command.config_path = SourceDir() + "/samples/gen.yaml";
-  command.objects_path = samples;
-  command.out_dir = (dir.path() / "out").string();
-  command.scenes = 2;
-  command.jobs = 2;
-  command.quiet = true;
-  command.labels = false;
+  GenCommand command = SampleGen(dir, 2, 2);
   setenv("BINGRASP_CACHE_DIR", (dir.path() / "cache").c_str(), 1);
   EXPECT_EQ(RunGen(command), 0);
   const DatasetManifest dataset = ReadDatasetManifest((dir.path() / "out").string());
@@ -104,14 +110,7 @@ TEST(PipelineTest, SceneWhoseObjectsAllLeaveTheBinFailsSayingWhy) {
   TempDir dir;
   const std::string samples = SourceDir() + "/samples/objects.yaml";
   if (!fs::exists(samples)) GTEST_SKIP() << samples << " missing (made by the formats issue)";
-  GenCommand command;
-  command.config_path = SourceDir() + "/samples/gen.yaml";
-  command.objects_path = samples;
-  command.out_dir = (dir.path() / "out").string();
-  command.scenes = 1;
-  command.jobs = 1;
-  command.quiet = true;
-  command.labels = false;
+  GenCommand command = SampleGen(dir, 1, 1);
   command.sets = {"bin.inner_size_x_m=[0.05, 0.05]", "bin.inner_size_y_m=[0.05, 0.05]",
                   "objects.count=[6, 6]", "camera.views=1"};
   setenv("BINGRASP_CACHE_DIR", (dir.path() / "cache").c_str(), 1);
