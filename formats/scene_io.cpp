@@ -781,26 +781,21 @@ class Reader {
   hid_t file_;
 };
 
-// labels/ and scores/ of the view group `g` (a scene file's or a sidecar's).
-// The values the label maps of DESIGN.md may hold (formats/labels.h); maps of other names are
-// a registered labeler's own. Another value means the file was damaged or not written by us.
+// The label maps of DESIGN.md hold only their classes (formats/labels.h, MapClasses); maps of
+// other names are a registered labeler's own. Another value means the file was damaged or not
+// written by us.
 void CheckLabelValues(const Reader& r, const std::string& g, const ViewRecord& v) {
   struct Rule {
     const char* name;
-    std::vector<uint8_t> values;
-    const char* meaning;
+    const char* meaning;  // the classes, as the message names them
   };
   static const char* kClasses = "a label class: 0 background, 1 success, 2 failure, 255 ignore";
   static const Rule kRules[] = {
-      {"suction", {kLabelBackground, kLabelSuccess, kLabelFailure, kLabelIgnore}, kClasses},
-      {"finger", {kLabelBackground, kLabelSuccess, kLabelFailure, kLabelIgnore}, kClasses},
-      {"region",
-       {kRegionInterior, kRegionEdge, kRegionCorner, kLabelIgnore},
-       "0 interior, 1 edge, 2 corner or 255 outside"},
-      {"suction_mode",
-       {kSuctionModeNone, kSuctionModePlain, kSuctionModeAvoidance},
-       "0 none, 1 plain or 2 avoidance"},
-      {"finger_push", {0, 1}, "0 or 1"},
+      {"suction", kClasses},
+      {"finger", kClasses},
+      {"region", "0 interior, 1 edge, 2 corner or 255 outside"},
+      {"suction_mode", "0 none, 1 plain or 2 avoidance"},
+      {"finger_push", "0 or 1"},
   };
   auto fail = [&](const std::string& name, const auto& m, size_t i, const std::string& what) {
     r.Fail(g + "/labels/" + name + ": pixel (u " + std::to_string(i % m.width) + ", v " +
@@ -810,7 +805,7 @@ void CheckLabelValues(const Reader& r, const std::string& g, const ViewRecord& v
     const auto it = v.labels_u8.find(rule.name);
     if (it == v.labels_u8.end()) continue;
     bool ok[256] = {};
-    for (uint8_t x : rule.values) ok[x] = true;
+    for (const LabelClass& c : MapClasses(rule.name)) ok[c.value] = true;
     const Raster<uint8_t>& m = it->second;
     for (size_t i = 0; i < m.data.size(); ++i) {
       if (!ok[m.data[i]]) {
@@ -833,6 +828,7 @@ void CheckLabelValues(const Reader& r, const std::string& g, const ViewRecord& v
   }
 }
 
+// labels/ and scores/ of the view group `g` (a scene file's or a sidecar's).
 void ReadViewLabels(const Reader& r, const std::string& g, ViewRecord* v) {
   v->labels_u8.clear();
   v->labels_u16.clear();
