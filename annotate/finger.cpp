@@ -353,8 +353,7 @@ class FingerLabeler {
   // exact sweep then decides about the other surfaces).
   ExactResult ExactCheck(const RotatedMaps& r, double Y, int xl, int xr, double level, double top_l,
                          double top_r, uint16_t target, bool push, bool target_hits_only,
-                         std::vector<Ray>* rays, std::vector<RayHit>* hits, FingerLabelStats* stats,
-                         int* first_side = nullptr) const;
+                         FingerLabelStats* stats, int* first_side = nullptr) const;
   // Exact swept-solid tests at pixel `px`, closing along the grid's c (angle phi), tip `d`
   // below the surface point: the open fingers descending to the tip touch nothing; the
   // pads closing from the open jaws to the contacts meet nothing but the target.
@@ -747,8 +746,7 @@ RayHit FingerLabeler::IntersectSkippingWalls(const Ray& ray) const {
 
 ExactResult FingerLabeler::ExactCheck(const RotatedMaps& r, double Y, int xl, int xr, double level,
                                       double top_l, double top_r, uint16_t target, bool push,
-                                      bool target_hits_only, std::vector<Ray>* rays,
-                                      std::vector<RayHit>* hits, FingerLabelStats* stats,
+                                      bool target_hits_only, FingerLabelStats* stats,
                                       int* first_side) const {
   const HeightMap& m = map_;
   const double cs = r.cs, sn = r.sn;
@@ -775,46 +773,59 @@ ExactResult FingerLabeler::ExactCheck(const RotatedMaps& r, double Y, int xl, in
     const double hi = std::min(lo, std::max(top, level - jaws_.length_m) + kPadInset_m);
     const double X = side == 0 ? X_left : X_right;
     const Eigen::Vector3d dir = side == 0 ? c : Eigen::Vector3d(-c);
-    rays->clear();
+    const Eigen::Vector3f dir_f = dir.cast<float>();
+    const float tmax = static_cast<float>(span);
+    ProbePacket packet;
+    packet.count = kPadRows * kPadColumns;
     for (int li = 0; li < kPadRows; ++li) {
       const double lv = lo + (hi - lo) * li / (kPadRows - 1);
       for (int bi = 0; bi < kPadColumns; ++bi) {
         const double bo = -half_w + 2 * half_w * bi / (kPadColumns - 1);
-        Ray ray;
-        ray.origin = (c * X + b * (Y + bo) + m.a * lv).cast<float>();
-        ray.dir = dir.cast<float>();
-        ray.tmax = static_cast<float>(span);
-        rays->push_back(ray);
+        const Eigen::Vector3f o = (c * X + b * (Y + bo) + m.a * lv).cast<float>();
+        const int k = li * kPadColumns + bi;
+        packet.x[k] = o.x();
+        packet.y[k] = o.y();
+        packet.z[k] = o.z();
       }
     }
     const bool coherent = CoherentPackets(geometry_.objects[target - 1]);
-    if (target_hits_only) {
-      geometry_.raycast.IntersectManyOnly(target, *rays, hits, coherent);
-    } else {
-      geometry_.raycast.IntersectMany(*rays, hits, coherent);
-    }
-    if (push) {  // rays that start in or meet a wall go on through it
-      for (size_t i = 0; i < rays->size(); ++i) {
-        const RayHit& hit = (*hits)[i];
-        const Ray& ray = (*rays)[i];
-        if (hit.hit() && hit.id == kHitBin &&
-            OwnerOf(hit, (ray.origin + hit.t * ray.dir).cast<double>()) == kOwnerWall) {
-          (*hits)[i] = IntersectSkippingWalls(ray);
+    ProbeHits hits;
+    geometry_.raycast.IntersectProbes(packet, dir_f, 0.0f, tmax, coherent, &hits,
+                                      target_hits_only ? target : 0);
+    // The nearest hit (the first of equal ones); in push mode a ray that starts in or meets a
+    // wall goes on through it.
+    RayHit best;
+    int best_k = -1;
+    for (int k = 0; k < packet.count; ++k) {
+      if (hits.id[k] == kHitNone) continue;
+      RayHit through_wall;
+      bool replaced = false;
+      if (push && hits.id[k] == kHitBin) {
+        const RayHit hit = hits.Full(k, dir_f);
+        Ray ray;
+        ray.origin = {packet.x[k], packet.y[k], packet.z[k]};
+        ray.dir = dir_f;
+        ray.tmax = tmax;
+        if (OwnerOf(hit, (ray.origin + hit.t * ray.dir).cast<double>()) == kOwnerWall) {
+          through_wall = IntersectSkippingWalls(ray);
+          replaced = true;
+          if (!through_wall.hit()) continue;
         }
       }
+      const float t = replaced ? through_wall.t : hits.t[k];
+      if (best_k < 0 || t < best.t) {
+        best = replaced ? through_wall : hits.Full(k, dir_f);
+        best_k = k;
+      }
     }
-    if (stats != nullptr) stats->exact_rays += static_cast<int64_t>(rays->size());
-    const RayHit* best = nullptr;
-    for (const RayHit& hit : *hits) {
-      if (hit.hit() && (best == nullptr || hit.t < best->t)) best = &hit;
-    }
+    if (stats != nullptr) stats->exact_rays += packet.count;
     auto fails = [&] {
       if (first_side != nullptr) *first_side = side;
       return result;
     };
-    if (best == nullptr || best->id != target) return fails();
-    t_side[side] = best->t;
-    const Eigen::Vector3d n = SurfaceNormalAt(geometry_, annotate_options_, *best, dir);
+    if (best_k < 0 || best.id != target) return fails();
+    t_side[side] = best.t;
+    const Eigen::Vector3d n = SurfaceNormalAt(geometry_, annotate_options_, best, dir);
     q_side[side] = std::abs(n.dot(c));
     if (q_side[side] < cos_friction_) return fails();
   }
@@ -829,8 +840,6 @@ ExactResult FingerLabeler::ExactCheck(const RotatedMaps& r, double Y, int xl, in
 
 struct FingerLabeler::EvaluateScratch {
   std::unordered_map<ExactKey, ExactResult, ExactKeyHash> cache;  // the task's exact checks
-  std::vector<Ray> rays;
-  std::vector<RayHit> hits;
   SweepHint descend_hint, closing_hint;
   int failing_side = 0;  // the jaw side that failed the last exact check (ExactCheck)
 };
@@ -1016,8 +1025,7 @@ void FingerLabeler::EvaluateItem(const PixelTask& item, double phi, bool push, c
       if (stats != nullptr) stats->cache_hits += 1;
     } else {
       exact = ExactCheck(r, r.Y0 + (J + 0.5) * h, xl, xr, level, top[0], top[1], px.id, push,
-                         target_hits_only, &scratch->rays, &scratch->hits, stats,
-                         &scratch->failing_side);
+                         target_hits_only, stats, &scratch->failing_side);
       if (options_.exact_cache) scratch->cache.emplace(key, exact);
     }
     if (exact.ok && foreign && !push) {

@@ -137,13 +137,6 @@ bool SuctionEvaluator::AvoidanceSucceeds(const Eigen::Vector3d& p, uint32_t id,
   return true;
 }
 
-bool SuctionEvaluator::HitFromInside(const RayHit& hit) const {
-  // The side comes from the mesh's own winding (RayHit::back_face).
-  if (hit.id == kHitNone || hit.id > geometry_.objects.size()) return false;
-  // A trusted winding is outward and the object's transform keeps it (determinant > 0).
-  return winding_trusted_[hit.id - 1] && hit.back_face;
-}
-
 Eigen::Matrix3d SuctionEvaluator::PlainFrame(const Eigen::Vector3d& approach) const {
   const Eigen::Vector3d z = approach.normalized();
   const Eigen::Vector3d x = TangentOf(z, world_from_bin_rot_.col(0), world_from_bin_rot_.col(1));
@@ -182,24 +175,40 @@ double SuctionEvaluator::SealScore(const Eigen::Vector3d& p, const Eigen::Vector
   const double lip_probe_m = 2 * start_m;                // down to start_m below the plane
   const double hole_probe_m = start_m + s.cup_radius_m;  // inner points: holes
   const Eigen::Vector3f dir = (-up).cast<float>();
-  auto make_ray = [&](const Eigen::Vector2d& q, double tmax) {
-    Ray ray;
-    ray.origin = (p + q.x() * t1 + q.y() * t2 + start_m * up).cast<float>();
-    ray.dir = dir;
-    ray.tmin = 0.0f;
-    ray.tmax = static_cast<float>(tmax);
-    return ray;
-  };
-  // Height of a hit above the cup plane; +inf for anything that breaks the seal.
-  auto height = [&](const RayHit& hit) {
-    if (hit.id != id || !std::isfinite(hit.t) || HitFromInside(hit)) {
-      return std::numeric_limits<double>::infinity();
-    }
-    return start_m - hit.t;
-  };
   const double r = s.cup_radius_m;
   const bool coherent = id >= 1 && id <= geometry_.objects.size() &&
                         CoherentPackets(geometry_.objects[id - 1]);  // the rays land on it
+  const bool trusted = id >= 1 && id <= geometry_.objects.size() && winding_trusted_[id - 1];
+  // A pass casts its points in order, 16 to a packet, from start_m above the cup plane at
+  // offset(i) in it, down to tmax; take(i, z) gets each point's height above the plane (+inf
+  // for anything that breaks the seal: a miss, another object, the inside of this one) and
+  // ends the pass by returning false.
+  ProbePacket packet;
+  ProbeHits hits;
+  auto cast = [&](size_t count, auto offset, double tmax, auto take) {
+    for (size_t first = 0; first < count; first += 16) {
+      packet.count = static_cast<int>(std::min<size_t>(16, count - first));
+      for (int k = 0; k < packet.count; ++k) {
+        const Eigen::Vector2d q = offset(first + k);
+        const Eigen::Vector3f o = (p + q.x() * t1 + q.y() * t2 + start_m * up).cast<float>();
+        packet.x[k] = o.x();
+        packet.y[k] = o.y();
+        packet.z[k] = o.z();
+      }
+      geometry_.raycast.IntersectProbes(packet, dir, 0.0f, static_cast<float>(tmax), coherent,
+                                        &hits);
+      for (int k = 0; k < packet.count; ++k) {
+        // The side comes from the mesh's own winding: a trusted one is outward and the
+        // object's transform keeps it (determinant > 0).
+        const bool inside = trusted && hits.back_face[k];
+        const double z = hits.id[k] != id || !std::isfinite(hits.t[k]) || inside
+                             ? std::numeric_limits<double>::infinity()
+                             : start_m - hits.t[k];
+        if (!take(first + k, z)) return false;
+      }
+    }
+    return true;
+  };
   double z_min = std::numeric_limits<double>::infinity();
   double z_max = -std::numeric_limits<double>::infinity();
   // The score is 0 once a point breaks the seal: a lip point that misses (or meets
@@ -212,33 +221,26 @@ double SuctionEvaluator::SealScore(const Eigen::Vector3d& p, const Eigen::Vector
   };
   // `pos(i)`: the position of the pass's i-th point.
   auto lip_pass = [&](size_t count, auto pos) {
-    scratch->rays.clear();
-    for (size_t i = 0; i < count; ++i) {
-      scratch->rays.push_back(make_ray(r * ring_unit_[pos(i)], lip_probe_m));
-    }
-    geometry_.raycast.IntersectMany(scratch->rays, &scratch->hits, coherent);
-    for (size_t i = 0; i < count; ++i) {
-      const double z = height(scratch->hits[i]);
-      if (!std::isfinite(z)) return breaks(SealHint::kLip, ring_k_[pos(i)]);
-      z_min = std::min(z_min, z);
-      z_max = std::max(z_max, z);
-      if (z_max - z_min >= 2 * tol) return breaks(SealHint::kLip, ring_k_[pos(i)]);
-    }
-    return true;
+    return cast(
+        count, [&](size_t i) -> Eigen::Vector2d { return r * ring_unit_[pos(i)]; }, lip_probe_m,
+        [&](size_t i, double z) {
+          if (!std::isfinite(z)) return breaks(SealHint::kLip, ring_k_[pos(i)]);
+          z_min = std::min(z_min, z);
+          z_max = std::max(z_max, z);
+          if (z_max - z_min >= 2 * tol) return breaks(SealHint::kLip, ring_k_[pos(i)]);
+          return true;
+        });
   };
   double m = 0.0;
   auto inner_pass = [&](size_t count, auto pos) {
-    scratch->rays.clear();
-    for (size_t i = 0; i < count; ++i) {
-      scratch->rays.push_back(make_ray(inner_disc_[pos(i)], hole_probe_m));
-    }
-    geometry_.raycast.IntersectMany(scratch->rays, &scratch->hits, coherent);
-    for (size_t i = 0; i < count; ++i) {
-      const double z = height(scratch->hits[i]);
-      if (!std::isfinite(z)) return breaks(SealHint::kInner, static_cast<int>(pos(i)));
-      m = std::max(m, z);
-    }
-    return true;
+    return cast(
+        count, [&](size_t i) -> const Eigen::Vector2d& { return inner_disc_[pos(i)]; },
+        hole_probe_m,
+        [&](size_t i, double z) {
+          if (!std::isfinite(z)) return breaks(SealHint::kInner, static_cast<int>(pos(i)));
+          m = std::max(m, z);
+          return true;
+        });
   };
   auto in_order = [](size_t first) { return [first](size_t i) { return first + i; }; };
   // The spot that broke the previous seal, and its neighbours, first: a point that breaks

@@ -88,9 +88,6 @@ class SuctionEvaluator {
     int index = 0;  // lip: k of the ring's K points (angle 2 pi k / K); inner: inner_disc_ index
   };
   struct Scratch {
-    std::vector<Ray> rays;
-    std::vector<RayHit> hits;
-    std::vector<uint8_t> occluded;
     // The last colliding triangle of each sweep (sweep.h): neighbouring pixels meet it again.
     SweepHint cup_hint, plain_hint, avoidance_hint;
     SealHint plain_seal_hint, avoidance_seal_hint;
@@ -139,10 +136,9 @@ class SuctionEvaluator {
   int coarse_ring_points_ = 0;               // the first these many form the early-out pass
   std::vector<Eigen::Vector2d> inner_disc_;  // inner ring samples, metres in the cup plane
   // Per object: +1 when its mesh winding is trusted (outward), 0 when not (hull fallback).
+  // A seal ray that meets a trusted object's back face started inside it (the surface there
+  // lies above the ray's start).
   std::vector<int> winding_trusted_;
-  // True when a ray that hit object `id` met the surface from inside (the ray started
-  // inside the object: the surface there lies above the ray's start).
-  bool HitFromInside(const RayHit& hit) const;
   // Whether an approach (unit, into the object) lies within max_approach_angle_deg of the
   // reference axis.
   bool Reaches(const Eigen::Vector3d& approach, const Eigen::Vector3d& reference) const;

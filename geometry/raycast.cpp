@@ -63,19 +63,9 @@ struct GeomInfo {
   Eigen::Matrix3f normal_world_from_mesh = Eigen::Matrix3f::Identity();  // inverse-transpose
 };
 
-// In plain floats (Dot3, Mul3: raycast.h), once per ray.
-inline void FillHit(const std::vector<GeomInfo>& geoms, unsigned geom_id, unsigned inst_id,
-                    unsigned prim_id, float t, float u, float v, float ngx, float ngy, float ngz,
-                    const Eigen::Vector3f& dir, RayHit* hit) {
-  const unsigned top = inst_id != RTC_INVALID_GEOMETRY_ID ? inst_id : geom_id;
-  const GeomInfo& g = geoms[top];
-  hit->t = t;
-  hit->id = g.id;
-  hit->prim = prim_id;
-  hit->barycentric = {u, v};
-  float n[3] = {ngx, ngy, ngz};
-  // Embree 3 reports Ng of instanced hits in the instance's object space.
-  if (g.instance) Mul3(g.normal_world_from_mesh, ngx, ngy, ngz, n);
+// RayHit's side and unit normal (facing the ray) from the world counter-clockwise normal n,
+// in plain floats (Dot3, Mul3: raycast.h), once per ray.
+inline void FillNormal(float (&n)[3], const Eigen::Vector3f& dir, RayHit* hit) {
   const float dx = dir.x(), dy = dir.y(), dz = dir.z();
   const float len = std::sqrt(Dot3(n[0], n[1], n[2], n[0], n[1], n[2]));
   // Embree's Ng is (v1 - v0) x (v2 - v0), the counter-clockwise normal.
@@ -91,7 +81,34 @@ inline void FillHit(const std::vector<GeomInfo>& geoms, unsigned geom_id, unsign
   hit->normal_world = {n[0], n[1], n[2]};
 }
 
+inline void FillHit(const std::vector<GeomInfo>& geoms, unsigned geom_id, unsigned inst_id,
+                    unsigned prim_id, float t, float u, float v, float ngx, float ngy, float ngz,
+                    const Eigen::Vector3f& dir, RayHit* hit) {
+  const unsigned top = inst_id != RTC_INVALID_GEOMETRY_ID ? inst_id : geom_id;
+  const GeomInfo& g = geoms[top];
+  hit->t = t;
+  hit->id = g.id;
+  hit->prim = prim_id;
+  hit->barycentric = {u, v};
+  float n[3] = {ngx, ngy, ngz};
+  // Embree 3 reports Ng of instanced hits in the instance's object space.
+  if (g.instance) Mul3(g.normal_world_from_mesh, ngx, ngy, ngz, n);
+  FillNormal(n, dir, hit);
+}
+
 }  // namespace
+
+RayHit ProbeHits::Full(int k, const Eigen::Vector3f& dir) const {
+  RayHit hit;
+  if (id[k] == kHitNone) return hit;
+  hit.t = t[k];
+  hit.id = id[k];
+  hit.prim = prim[k];
+  hit.barycentric = {u[k], v[k]};
+  float n[3] = {ng_x[k], ng_y[k], ng_z[k]};
+  FillNormal(n, dir, &hit);
+  return hit;
+}
 
 // ---------------------------------------------------------------------------------------
 struct RaycastDevice::Impl {
@@ -350,13 +367,19 @@ bool RaycastScene::Occluded(const Ray& ray) const {
 
 namespace {
 
-void IntersectPackets(RTCDevice device, const TopScene& top, const std::vector<Ray>& rays,
-                      std::vector<RayHit>* hits, bool coherent) {
-  hits->resize(rays.size());  // every element is overwritten below
+// A packet query's context: Embree's coherent or incoherent traversal.
+RTCIntersectContext PacketContext(bool coherent) {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   context.flags =
       coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+  return context;
+}
+
+void IntersectPackets(RTCDevice device, const TopScene& top, const std::vector<Ray>& rays,
+                      std::vector<RayHit>* hits, bool coherent) {
+  hits->resize(rays.size());  // every element is overwritten below
+  RTCIntersectContext context = PacketContext(coherent);
   alignas(64) RTCRayHit16 rh;
   alignas(64) int valid[16];
   for (size_t start = 0; start < rays.size(); start += 16) {
@@ -403,6 +426,76 @@ void RaycastScene::IntersectManyOnly(uint32_t id, const std::vector<Ray>& rays,
     return;
   }
   IntersectPackets(impl_->device, it->second, rays, hits, coherent);
+}
+
+void RaycastScene::IntersectProbes(const ProbePacket& rays, const Eigen::Vector3f& dir, float tmin,
+                                   float tmax, bool coherent, ProbeHits* hits,
+                                   uint32_t only_id) const {
+  RequireCommitted(impl_->committed);
+  if (rays.count < 0 || rays.count > 16) {
+    throw WorkError("raycast: a probe packet holds 0 to 16 rays");
+  }
+  const TopScene* top = &impl_->all;
+  if (only_id != 0) {
+    const auto it = impl_->only.find(only_id);
+    if (it == impl_->only.end()) {  // no instance has this id: nothing to meet
+      for (int k = 0; k < rays.count; ++k) {
+        hits->t[k] = std::numeric_limits<float>::infinity();
+        hits->id[k] = kHitNone;
+        hits->back_face[k] = false;
+      }
+      return;
+    }
+    top = &it->second;
+  }
+  RTCIntersectContext context = PacketContext(coherent);
+  alignas(64) RTCRayHit16 rh;
+  alignas(64) int valid[16];
+  // Lane k as IntersectPackets sets it for the packet's k-th ray (SetRay16).
+  for (int k = 0; k < 16; ++k) {
+    valid[k] = k < rays.count ? -1 : 0;
+    rh.ray.org_x[k] = rays.x[k];
+    rh.ray.org_y[k] = rays.y[k];
+    rh.ray.org_z[k] = rays.z[k];
+    rh.ray.dir_x[k] = dir.x();
+    rh.ray.dir_y[k] = dir.y();
+    rh.ray.dir_z[k] = dir.z();
+    rh.ray.tnear[k] = tmin;
+    rh.ray.tfar[k] = tmax;
+    rh.ray.time[k] = 0.0f;
+    rh.ray.mask[k] = 0xFFFFFFFFu;
+    rh.ray.id[k] = static_cast<unsigned>(k);
+    rh.ray.flags[k] = 0;
+    rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+  }
+  rtcIntersect16(valid, top->scene, &context, &rh);
+  Check(impl_->device, "rtcIntersect16");
+  const std::vector<GeomInfo>& geoms = top->geoms;
+  for (int k = 0; k < rays.count; ++k) {
+    const unsigned geom_id = rh.hit.geomID[k];
+    if (geom_id == RTC_INVALID_GEOMETRY_ID) {
+      hits->t[k] = std::numeric_limits<float>::infinity();
+      hits->id[k] = kHitNone;
+      hits->back_face[k] = false;
+      continue;
+    }
+    const unsigned inst_id = rh.hit.instID[0][k];
+    const GeomInfo& g = geoms[inst_id != RTC_INVALID_GEOMETRY_ID ? inst_id : geom_id];
+    hits->t[k] = rh.ray.tfar[k];
+    hits->id[k] = g.id;
+    hits->prim[k] = rh.hit.primID[k];
+    hits->u[k] = rh.hit.u[k];
+    hits->v[k] = rh.hit.v[k];
+    // FillHit's side: the counter-clockwise normal in the world against the ray.
+    float n[3] = {rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]};
+    if (g.instance) Mul3(g.normal_world_from_mesh, n[0], n[1], n[2], n);
+    hits->ng_x[k] = n[0];
+    hits->ng_y[k] = n[1];
+    hits->ng_z[k] = n[2];
+    hits->back_face[k] = Dot3(n[0], n[1], n[2], dir.x(), dir.y(), dir.z()) > 0.0f;
+  }
 }
 
 void RaycastScene::OccludedMany(const std::vector<Ray>& rays,

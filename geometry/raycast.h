@@ -50,6 +50,25 @@ struct RayHit {
   bool hit() const { return id != kHitNone; }
 };
 
+// Up to 16 rays of one direction and range from origins given coordinate by coordinate: a
+// probe pattern (a suction cup's seal points), cast as one packet (RaycastScene::
+// IntersectProbes).
+struct ProbePacket {
+  int count = 0;              // rays 0 .. count - 1, count <= 16
+  float x[16], y[16], z[16];  // origins, world (m)
+};
+// What a probe needs of each hit: as RayHit's t, id and back_face; Full() makes the whole
+// RayHit of a ray (what IntersectMany reports for it).
+struct ProbeHits {
+  float t[16];
+  uint32_t id[16];
+  bool back_face[16];
+  uint32_t prim[16];
+  float u[16], v[16];
+  float ng_x[16], ng_y[16], ng_z[16];  // the counter-clockwise normal, world, not unit
+  RayHit Full(int k, const Eigen::Vector3f& dir) const;
+};
+
 // One Embree device per process (thread-safe). Errors from Embree throw WorkError.
 class RaycastDevice {
  public:
@@ -114,6 +133,11 @@ class RaycastScene {
   void IntersectManyOnly(uint32_t id, const std::vector<Ray>& rays, std::vector<RayHit>* hits,
                          bool coherent = true) const;
   void OccludedMany(const std::vector<Ray>& rays, std::vector<uint8_t>* occluded) const;
+  // The packet IntersectMany casts for these rays (so the same hits), reporting t, id and
+  // side, and the rest only on demand (ProbeHits::Full): for patterns of many short probes.
+  // `only_id` > 0: IntersectManyOnly's hits on the instances of that id instead.
+  void IntersectProbes(const ProbePacket& rays, const Eigen::Vector3f& dir, float tmin, float tmax,
+                       bool coherent, ProbeHits* hits, uint32_t only_id = 0) const;
 
   struct Impl;
 

@@ -205,6 +205,91 @@ TEST(RaycastTest, PacketEqualsSingleRay) {
   }
 }
 
+// IntersectProbes (the suction seal's and finger contacts' packets): for the same rays, 16 to a
+// packet, the t, id and side IntersectMany (or IntersectManyOnly) reports, and with Full() the
+// whole hit, bit for bit, on instanced, scaled and mirrored meshes, from outside and from
+// inside them, on full and partial packets.
+TEST(RaycastTest, ProbesEqualIntersectMany) {
+  RaycastDevice device;
+  RaycastMesh box(device, Box({0.06, 0.05, 0.04}));
+  RaycastScene scene(device);
+  for (int i = 0; i < 9; ++i) {
+    const double a = 0.7 * i;
+    Eigen::Matrix4d pose =
+        Pose({std::cos(a), 1.0, std::sin(a)}, a,
+             {0.07 * (i % 3 - 1), 0.07 * (i / 3 - 1), 0.03 + 0.004 * i}, 0.9 + 0.05 * i);
+    if (i % 4 == 3) pose.col(0) = -pose.col(0);  // mirrored: its winding turns inside out
+    scene.AddInstance(box, pose, static_cast<uint32_t>(i + 1));
+  }
+  BinRecord bin;
+  scene.AddTriangles(BinMesh(bin), kHitBin);
+  scene.Commit();
+  int hits_seen = 0, back_faces = 0;
+  for (const bool coherent : {true, false}) {
+    for (int centre = 0; centre < 40; ++centre) {
+      // A disc of parallel probes, as a seal casts: some start inside a box.
+      const Eigen::Vector3f c(-0.1f + 0.005f * centre, 0.08f - 0.004f * centre,
+                              0.02f + 0.001f * (centre % 30));
+      const Eigen::Vector3f dir = Eigen::Vector3f(0.1f, -0.2f, -1.0f).normalized();
+      const int count = centre % 5 == 0 ? 5 : 16;
+      std::vector<Ray> rays;
+      ProbePacket packet;
+      packet.count = count;
+      for (int k = 0; k < count; ++k) {
+        Ray ray;
+        ray.origin = c + 0.01f * Eigen::Vector3f(std::cos(0.4f * k), std::sin(0.4f * k), 0.0f);
+        ray.dir = dir;
+        ray.tmin = 0.0f;
+        ray.tmax = 0.05f;
+        rays.push_back(ray);
+        packet.x[k] = ray.origin.x();
+        packet.y[k] = ray.origin.y();
+        packet.z[k] = ray.origin.z();
+      }
+      std::vector<RayHit> expected;
+      scene.IntersectMany(rays, &expected, coherent);
+      ProbeHits got;
+      scene.IntersectProbes(packet, dir, 0.0f, 0.05f, coherent, &got);
+      const uint32_t only_id = 1 + centre % 9;
+      std::vector<RayHit> expected_only;
+      scene.IntersectManyOnly(only_id, rays, &expected_only, coherent);
+      ProbeHits got_only;
+      scene.IntersectProbes(packet, dir, 0.0f, 0.05f, coherent, &got_only, only_id);
+      for (int k = 0; k < count; ++k) {
+        for (const auto& [probe, ray_hit] :
+             {std::pair<const ProbeHits*, const RayHit*>{&got, &expected[k]},
+              std::pair<const ProbeHits*, const RayHit*>{&got_only, &expected_only[k]}}) {
+          ASSERT_EQ(probe->id[k], ray_hit->id) << "centre " << centre << " ray " << k;
+          ASSERT_EQ(probe->t[k], ray_hit->t) << "centre " << centre << " ray " << k;
+          ASSERT_EQ(probe->back_face[k], ray_hit->back_face) << "centre " << centre;
+          const RayHit full = probe->Full(k, dir);
+          ASSERT_EQ(full.id, ray_hit->id);
+          ASSERT_EQ(full.t, ray_hit->t);
+          ASSERT_EQ(full.prim, ray_hit->prim);
+          ASSERT_EQ(full.barycentric, ray_hit->barycentric);
+          ASSERT_EQ(full.normal_world, ray_hit->normal_world);
+          ASSERT_EQ(full.back_face, ray_hit->back_face);
+        }
+        hits_seen += expected[k].hit();
+        back_faces += expected[k].hit() && expected[k].back_face;
+      }
+    }
+  }
+  EXPECT_GT(hits_seen, 400);  // meaningful only if probes hit, from both sides
+  EXPECT_GT(back_faces, 20);
+  ProbePacket too_many;
+  too_many.count = 17;
+  ProbeHits unused;
+  EXPECT_THROW(scene.IntersectProbes(too_many, {0, 0, -1}, 0.0f, 1.0f, true, &unused), WorkError);
+  ProbePacket one;
+  one.count = 1;
+  one.x[0] = one.y[0] = 0.0f;
+  one.z[0] = 0.5f;
+  scene.IntersectProbes(one, {0, 0, -1}, 0.0f, 1.0f, true, &unused, 99);  // no such instance
+  EXPECT_EQ(unused.id[0], kHitNone);
+  EXPECT_FALSE(unused.Full(0, {0, 0, -1}).hit());
+}
+
 // IntersectManyOnly (the finger contacts' "first hit on the target, whatever is in front"):
 // through a stack of 12 foreign squares it still finds the target below (the loop it
 // replaced stepped through at most 7 other surfaces), and where nothing else is in front
