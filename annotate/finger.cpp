@@ -43,6 +43,7 @@ constexpr double kRayLeadCells = 1.5;
 constexpr double kPadInset_m = 1e-4;
 constexpr int kPadColumns = 4;  // exact rays across the finger width ...
 constexpr int kPadRows = 4;     // ... times heights: 16 = one Embree packet per side
+static_assert(kPadColumns * kPadRows <= 16, "a side's pad rays must fit one ProbePacket");
 
 using Clock = std::chrono::steady_clock;
 double MsSince(Clock::time_point t0) {
