@@ -13,6 +13,7 @@
 //               against ours.
 // Prints views/s, CPU-ms per view per stage, and the hours 100,000 views take on this machine.
 // Usage: bingrasp-bench-pipeline [--scenes N] [--jobs J] [--case samples|ycb]...
+//                                [--set KEY=VALUE]...   (config overrides, as bingrasp-gen's)
 #include <unistd.h>
 
 #include <chrono>
@@ -61,8 +62,10 @@ void PrintStages(const char* label, const StageTimes& t, double views) {
   std::printf(" ms/view\n");
 }
 
-int RunCase(const Case& c, int scenes, int jobs, const fs::path& tmp) {
+int RunCase(const Case& c, int scenes, int jobs, const std::vector<std::string>& sets,
+            const fs::path& tmp) {
   GenCommand command;
+  command.sets = sets;
   command.objects_path = c.manifest;
   command.out_dir = (tmp / c.name).string();
   command.scenes = scenes;
@@ -77,6 +80,7 @@ int RunCase(const Case& c, int scenes, int jobs, const fs::path& tmp) {
               c.name.c_str(), c.manifest.c_str(), context.assets.assets.size(), scenes,
               views_per_scene, context.config.camera.width_px, context.config.camera.height_px,
               jobs);
+  for (const std::string& set : sets) std::printf("  config override: %s\n", set.c_str());
   std::printf(
       "  setup (once per run): load %.2f s, collision models %.2f s, raycast meshes %.2f s\n",
       setup.load_s, setup.collision_s, setup.geometry_s);
@@ -162,21 +166,36 @@ int RunCase(const Case& c, int scenes, int jobs, const fs::path& tmp) {
   return 0;
 }
 
+// A whole number in [1, 4096] from option `name`'s value, or false (with a message).
+bool ParseCount(const char* name, const char* text, int* out) {
+  char* end = nullptr;
+  const long value = std::strtol(text, &end, 10);
+  if (end == text || *end != '\0' || value < 1 || value > 4096) {
+    std::fprintf(stderr, "bingrasp-bench-pipeline: %s '%s': expected a whole number in [1, 4096]\n",
+                 name, text);
+    return false;
+  }
+  *out = static_cast<int>(value);
+  return true;
+}
+
 int Main(int argc, char** argv) {
   int scenes = 4, jobs = 2;
-  std::vector<std::string> cases;
+  std::vector<std::string> cases, sets;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--scenes" && i + 1 < argc) {
-      scenes = std::max(1, std::atoi(argv[++i]));
+      if (!ParseCount("--scenes", argv[++i], &scenes)) return 2;
     } else if (a == "--jobs" && i + 1 < argc) {
-      jobs = std::max(1, std::atoi(argv[++i]));
+      if (!ParseCount("--jobs", argv[++i], &jobs)) return 2;
     } else if (a == "--case" && i + 1 < argc) {
       cases.push_back(argv[++i]);
+    } else if (a == "--set" && i + 1 < argc) {
+      sets.push_back(argv[++i]);
     } else {
-      std::fprintf(
-          stderr,
-          "usage: bingrasp-bench-pipeline [--scenes N] [--jobs J] [--case samples|ycb]...\n");
+      std::fprintf(stderr,
+                   "usage: bingrasp-bench-pipeline [--scenes N] [--jobs J] [--case samples|ycb]... "
+                   "[--set KEY=VALUE]...\n");
       return 2;
     }
   }
@@ -204,7 +223,7 @@ int Main(int argc, char** argv) {
       break;
     }
     try {
-      RunCase(c, scenes, jobs, tmp);
+      RunCase(c, scenes, jobs, sets, tmp);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "bingrasp-bench-pipeline: %s: %s\n", name.c_str(), e.what());
       code = 1;
