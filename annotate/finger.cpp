@@ -795,36 +795,31 @@ ExactResult FingerLabeler::ExactCheck(const RotatedMaps& r, double Y, int xl, in
                                       target_hits_only ? target : 0);
     // The nearest hit (the first of equal ones); in push mode a ray that starts in or meets a
     // wall goes on through it.
-    RayHit best;
-    int best_k = -1;
+    RayHit best;  // no hit yet
     for (int k = 0; k < packet.count; ++k) {
       if (hits.id[k] == kHitNone) continue;
-      RayHit through_wall;
-      bool replaced = false;
-      if (push && hits.id[k] == kHitBin) {
-        const RayHit hit = hits.Full(k, dir_f);
+      RayHit hit;  // the whole hit, made only where it is needed
+      const bool bin = push && hits.id[k] == kHitBin;
+      if (bin) {
+        hit = hits.Full(k, dir_f);
         Ray ray;
         ray.origin = {packet.x[k], packet.y[k], packet.z[k]};
         ray.dir = dir_f;
         ray.tmax = tmax;
         if (OwnerOf(hit, (ray.origin + hit.t * ray.dir).cast<double>()) == kOwnerWall) {
-          through_wall = IntersectSkippingWalls(ray);
-          replaced = true;
-          if (!through_wall.hit()) continue;
+          hit = IntersectSkippingWalls(ray);
+          if (!hit.hit()) continue;
         }
       }
-      const float t = replaced ? through_wall.t : hits.t[k];
-      if (best_k < 0 || t < best.t) {
-        best = replaced ? through_wall : hits.Full(k, dir_f);
-        best_k = k;
-      }
+      const float t = bin ? hit.t : hits.t[k];
+      if (!best.hit() || t < best.t) best = bin ? hit : hits.Full(k, dir_f);
     }
     if (stats != nullptr) stats->exact_rays += packet.count;
     auto fails = [&] {
       if (first_side != nullptr) *first_side = side;
       return result;
     };
-    if (best_k < 0 || best.id != target) return fails();
+    if (!best.hit() || best.id != target) return fails();
     t_side[side] = best.t;
     const Eigen::Vector3d n = SurfaceNormalAt(geometry_, annotate_options_, best, dir);
     q_side[side] = std::abs(n.dot(c));

@@ -130,7 +130,7 @@ bool SuctionEvaluator::AvoidanceSucceeds(const Eigen::Vector3d& p, uint32_t id,
   // The sweep before the seal: it usually fails in clutter, and costs less than the seal's
   // rays.
   if (!CollisionFree(p, frame, avoidance_sweep_, &scratch->avoidance_hint)) return false;
-  const double seal = SealScore(p, down, id, &seal_ok, scratch, &scratch->avoidance_seal_hint);
+  const double seal = SealScore(p, down, id, &seal_ok, &scratch->avoidance_seal_hint);
   if (!seal_ok) return false;
   if (seal_score != nullptr) *seal_score = static_cast<float>(seal);
   if (wrench_score != nullptr) *wrench_score = static_cast<float>(wrench);
@@ -163,7 +163,7 @@ Eigen::Matrix3d SuctionEvaluator::AvoidanceFrame(const Eigen::Vector3d& p) const
 }
 
 double SuctionEvaluator::SealScore(const Eigen::Vector3d& p, const Eigen::Vector3d& approach,
-                                   uint32_t id, bool* ok, Scratch* scratch, SealHint* hint) const {
+                                   uint32_t id, bool* ok, SealHint* hint) const {
   *ok = false;
   const SuctionCupModel& s = gripper_.suction;
   const double tol = s.seal_tolerance_m;
@@ -315,7 +315,7 @@ SuctionResult SuctionEvaluator::Evaluate(const Eigen::Vector3d& p, const Eigen::
   bool wrench_ok = false, seal_ok = false;
   result.wrench_score = static_cast<float>(WrenchScore(p, approach, id, &wrench_ok));
   result.seal_score =
-      static_cast<float>(SealScore(p, approach, id, &seal_ok, scratch, &scratch->plain_seal_hint));
+      static_cast<float>(SealScore(p, approach, id, &seal_ok, &scratch->plain_seal_hint));
   if (!Reaches(approach, reference_approach_world)) {
     result.failure = SuctionFailure::kReach;
     return result;

@@ -113,7 +113,7 @@ class SuctionEvaluator {
   // The checks one at a time (for tests and diagnostics). `approach` is unit, into the
   // object. Seal returns the score and sets *ok.
   double SealScore(const Eigen::Vector3d& p, const Eigen::Vector3d& approach, uint32_t id, bool* ok,
-                   Scratch* scratch, SealHint* hint = nullptr) const;
+                   SealHint* hint = nullptr) const;
   double WrenchScore(const Eigen::Vector3d& p, const Eigen::Vector3d& approach, uint32_t id,
                      bool* ok) const;
   // True when the gripper (world_from_gripper rotation columns x, y, z = approach) sweeping

@@ -211,9 +211,8 @@ TEST(Suction, CylinderSealFlipsAtTheSagittaOfTheRing) {
       gripper.suction.cup_radius_m = cup_radius;
       gripper.suction.seal_tolerance_m = s + delta;
       const SuctionEvaluator evaluator(g, gripper, AnnotateOptions());
-      SuctionEvaluator::Scratch scratch;
       bool ok = false;
-      const double score = evaluator.SealScore(p, -Eigen::Vector3d::UnitZ(), 1, &ok, &scratch);
+      const double score = evaluator.SealScore(p, -Eigen::Vector3d::UnitZ(), 1, &ok);
       EXPECT_EQ(ok, delta > 0) << "cup " << cup_radius << " tol " << s + delta;
       EXPECT_NEAR(score, 1 - s / (2 * (s + delta)), 0.01);
     }
@@ -301,17 +300,16 @@ TEST(Suction, SealHintChangesTheOrderOfTheProbesNotTheScore) {
   const SceneGeometry& g = scene.Build();
   const AnnotateOptions options;
   const SuctionEvaluator evaluator(g, GripperModel(), options);
-  SuctionEvaluator::Scratch scratch;
   SuctionEvaluator::SealHint hint;
   int seals = 0, broken = 0, hinted = 0, hinted_broken = 0, differ = 0;
   ForEachObjectPixel(g, options,
                      [&](const Eigen::Vector3d& p, const Eigen::Vector3d& n, const RayHit& hit,
                          const Eigen::Vector3d&) {
                        bool ok_plain = false, ok_hinted = false;
-                       const double plain = evaluator.SealScore(p, -n, hit.id, &ok_plain, &scratch);
+                       const double plain = evaluator.SealScore(p, -n, hit.id, &ok_plain);
                        const bool had_hint = hint.kind != SuctionEvaluator::SealHint::kNone;
                        const double with_hint =
-                           evaluator.SealScore(p, -n, hit.id, &ok_hinted, &scratch, &hint);
+                           evaluator.SealScore(p, -n, hit.id, &ok_hinted, &hint);
                        ++seals;
                        broken += plain == 0.0;
                        hinted += had_hint;

@@ -81,18 +81,29 @@ inline void FillNormal(float (&n)[3], const Eigen::Vector3f& dir, RayHit* hit) {
   hit->normal_world = {n[0], n[1], n[2]};
 }
 
+// The top-level geometry a hit belongs to: its instance, or itself.
+inline const GeomInfo& HitGeom(const std::vector<GeomInfo>& geoms, unsigned geom_id,
+                               unsigned inst_id) {
+  return geoms[inst_id != RTC_INVALID_GEOMETRY_ID ? inst_id : geom_id];
+}
+
+// The hit's counter-clockwise normal Ng in the world: Embree 3 reports it in the instance's
+// object space for instanced hits.
+inline void WorldNormal(const GeomInfo& g, float ngx, float ngy, float ngz, float (&n)[3]) {
+  n[0] = ngx, n[1] = ngy, n[2] = ngz;
+  if (g.instance) Mul3(g.normal_world_from_mesh, ngx, ngy, ngz, n);
+}
+
 inline void FillHit(const std::vector<GeomInfo>& geoms, unsigned geom_id, unsigned inst_id,
                     unsigned prim_id, float t, float u, float v, float ngx, float ngy, float ngz,
                     const Eigen::Vector3f& dir, RayHit* hit) {
-  const unsigned top = inst_id != RTC_INVALID_GEOMETRY_ID ? inst_id : geom_id;
-  const GeomInfo& g = geoms[top];
+  const GeomInfo& g = HitGeom(geoms, geom_id, inst_id);
   hit->t = t;
   hit->id = g.id;
   hit->prim = prim_id;
   hit->barycentric = {u, v};
-  float n[3] = {ngx, ngy, ngz};
-  // Embree 3 reports Ng of instanced hits in the instance's object space.
-  if (g.instance) Mul3(g.normal_world_from_mesh, ngx, ngy, ngz, n);
+  float n[3];
+  WorldNormal(g, ngx, ngy, ngz, n);
   FillNormal(n, dir, hit);
 }
 
@@ -435,15 +446,16 @@ void RaycastScene::IntersectProbes(const ProbePacket& rays, const Eigen::Vector3
   if (rays.count < 0 || rays.count > 16) {
     throw WorkError("raycast: a probe packet holds 0 to 16 rays");
   }
+  auto miss = [hits](int k) {
+    hits->t[k] = std::numeric_limits<float>::infinity();
+    hits->id[k] = kHitNone;
+    hits->back_face[k] = false;
+  };
   const TopScene* top = &impl_->all;
   if (only_id != 0) {
     const auto it = impl_->only.find(only_id);
     if (it == impl_->only.end()) {  // no instance has this id: nothing to meet
-      for (int k = 0; k < rays.count; ++k) {
-        hits->t[k] = std::numeric_limits<float>::infinity();
-        hits->id[k] = kHitNone;
-        hits->back_face[k] = false;
-      }
+      for (int k = 0; k < rays.count; ++k) miss(k);
       return;
     }
     top = &it->second;
@@ -451,49 +463,42 @@ void RaycastScene::IntersectProbes(const ProbePacket& rays, const Eigen::Vector3
   RTCIntersectContext context = PacketContext(coherent);
   alignas(64) RTCRayHit16 rh;
   alignas(64) int valid[16];
-  // Lane k as IntersectPackets sets it for the packet's k-th ray (SetRay16).
+  // The lanes IntersectPackets sets for these rays.
   for (int k = 0; k < 16; ++k) {
-    valid[k] = k < rays.count ? -1 : 0;
-    rh.ray.org_x[k] = rays.x[k];
-    rh.ray.org_y[k] = rays.y[k];
-    rh.ray.org_z[k] = rays.z[k];
-    rh.ray.dir_x[k] = dir.x();
-    rh.ray.dir_y[k] = dir.y();
-    rh.ray.dir_z[k] = dir.z();
-    rh.ray.tnear[k] = tmin;
-    rh.ray.tfar[k] = tmax;
-    rh.ray.time[k] = 0.0f;
-    rh.ray.mask[k] = 0xFFFFFFFFu;
-    rh.ray.id[k] = static_cast<unsigned>(k);
-    rh.ray.flags[k] = 0;
+    if (k < rays.count) {
+      Ray ray;
+      ray.origin = {rays.x[k], rays.y[k], rays.z[k]};
+      ray.dir = dir;
+      ray.tmin = tmin;
+      ray.tmax = tmax;
+      SetRay16(ray, k, &rh.ray);
+      valid[k] = -1;
+    } else {
+      valid[k] = 0;
+    }
     rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
     rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
   }
   rtcIntersect16(valid, top->scene, &context, &rh);
   Check(impl_->device, "rtcIntersect16");
-  const std::vector<GeomInfo>& geoms = top->geoms;
   for (int k = 0; k < rays.count; ++k) {
-    const unsigned geom_id = rh.hit.geomID[k];
-    if (geom_id == RTC_INVALID_GEOMETRY_ID) {
-      hits->t[k] = std::numeric_limits<float>::infinity();
-      hits->id[k] = kHitNone;
-      hits->back_face[k] = false;
+    if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
+      miss(k);
       continue;
     }
-    const unsigned inst_id = rh.hit.instID[0][k];
-    const GeomInfo& g = geoms[inst_id != RTC_INVALID_GEOMETRY_ID ? inst_id : geom_id];
+    const GeomInfo& g = HitGeom(top->geoms, rh.hit.geomID[k], rh.hit.instID[0][k]);
     hits->t[k] = rh.ray.tfar[k];
     hits->id[k] = g.id;
     hits->prim[k] = rh.hit.primID[k];
     hits->u[k] = rh.hit.u[k];
     hits->v[k] = rh.hit.v[k];
-    // FillHit's side: the counter-clockwise normal in the world against the ray.
-    float n[3] = {rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]};
-    if (g.instance) Mul3(g.normal_world_from_mesh, n[0], n[1], n[2], n);
+    float n[3];
+    WorldNormal(g, rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k], n);
     hits->ng_x[k] = n[0];
     hits->ng_y[k] = n[1];
     hits->ng_z[k] = n[2];
+    // FillNormal's side, without the unit normal.
     hits->back_face[k] = Dot3(n[0], n[1], n[2], dir.x(), dir.y(), dir.z()) > 0.0f;
   }
 }
