@@ -823,7 +823,10 @@ ExactResult FingerLabeler::ExactCheck(const RotatedMaps& r, double Y, int xl, in
     t_side[side] = best.t;
     const Eigen::Vector3d n = SurfaceNormalAt(geometry_, annotate_options_, best, dir);
     q_side[side] = std::abs(n.dot(c));
-    if (q_side[side] < cos_friction_) return fails();
+    if (q_side[side] < cos_friction_) {
+      if (stats != nullptr) stats->exact_normal_fails += 1;
+      return fails();
+    }
   }
   const double width = span - t_side[0] - t_side[1];
   result.contact_X[0] = X_left + t_side[0];
@@ -1160,6 +1163,9 @@ void FingerLabeler::Run(int threads, int stride_option, ViewRecord* view, Finger
     };
     run_tasks(tasks_, false);
     if (options_.push) {
+      const auto push_t0 = Clock::now();
+      int64_t first_pass_exact_checks = 0;
+      for (const FingerLabelStats& s : worker_stats) first_pass_exact_checks += s.exact_checks;
       // Push candidates: only pixels without any success, once more with the walls removed.
       std::vector<bool> failed(pixels_.size(), true);
       for (size_t s = 0; s < pixels_.size(); ++s) {
@@ -1173,6 +1179,11 @@ void FingerLabeler::Run(int threads, int stride_option, ViewRecord* view, Finger
                          task.items.end());
       }
       run_tasks(tasks_, true);
+      if (stats != nullptr) {
+        stats->push_ms += MsSince(push_t0);
+        for (const FingerLabelStats& s : worker_stats) stats->push_exact_checks += s.exact_checks;
+        stats->push_exact_checks -= first_pass_exact_checks;
+      }
     }
     if (stats != nullptr) {
       for (const FingerLabelStats& s : worker_stats) {
@@ -1184,6 +1195,7 @@ void FingerLabeler::Run(int threads, int stride_option, ViewRecord* view, Finger
         stats->cache_hits += s.cache_hits;
         stats->clearance_sweeps += s.clearance_sweeps;
         stats->closing_sweeps += s.closing_sweeps;
+        stats->exact_normal_fails += s.exact_normal_fails;
         stats->push_candidates += s.push_candidates;
         stats->push_no_wall += s.push_no_wall;
         stats->rotate_filter_ms += s.rotate_filter_ms;

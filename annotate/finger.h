@@ -88,13 +88,16 @@ struct FingerLabelStats {
   int64_t exact_checks = 0;      // cache misses: exact ray checks run
   int64_t exact_rays = 0;
   int64_t cache_hits = 0;
-  int64_t clearance_sweeps = 0;  // exact swept-solid tests of (a) near the footprint's edge
-  int64_t closing_sweeps = 0;    // exact pad sweeps where another surface is near the pads
-  int64_t push_candidates = 0;   // (pixel, angle) pairs of the push pass (in `candidates`) ...
-  int64_t push_no_wall = 0;      // ... of which no wall cell lies under the gripper's reach
+  int64_t clearance_sweeps = 0;    // exact swept-solid tests of (a) near the footprint's edge
+  int64_t closing_sweeps = 0;      // exact pad sweeps where another surface is near the pads
+  int64_t exact_normal_fails = 0;  // exact checks failed by a contact normal off the cone
+  int64_t push_candidates = 0;     // (pixel, angle) pairs of the push pass (in `candidates`) ...
+  int64_t push_no_wall = 0;        // ... of which no wall cell lies under the gripper's reach
+  int64_t push_exact_checks = 0;   // exact checks of the push pass (in `exact_checks`)
   double height_map_ms = 0.0;
   double rotate_filter_ms = 0.0;  // summed over worker threads
   double evaluate_ms = 0.0;       // summed over worker threads
+  double push_ms = 0.0;           // the push pass (wall time, in total_ms)
   double total_ms = 0.0;
 };
 

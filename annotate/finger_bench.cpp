@@ -222,14 +222,21 @@ int Run(int argc, char** argv) {
         stats.evaluate_ms);
     std::printf(
         "  candidates %lld evaluated, %lld copied from the lattice (refine_step %d); clearance "
-        "passed %lld, exact checks %lld (%lld rays), cache hits %lld; exact sweeps: clearance "
-        "%lld, closing %lld; push pass: %lld of %lld with no wall under the reach\n",
+        "passed %lld, exact checks %lld (%lld rays; %lld failed on a contact normal), cache hits "
+        "%lld; exact sweeps: clearance %lld, closing %lld\n",
         static_cast<long long>(stats.candidates), static_cast<long long>(stats.lattice_copies),
         finger_options.refine_step, static_cast<long long>(stats.clearance_passed),
         static_cast<long long>(stats.exact_checks), static_cast<long long>(stats.exact_rays),
-        static_cast<long long>(stats.cache_hits), static_cast<long long>(stats.clearance_sweeps),
-        static_cast<long long>(stats.closing_sweeps), static_cast<long long>(stats.push_no_wall),
-        static_cast<long long>(stats.push_candidates));
+        static_cast<long long>(stats.exact_normal_fails), static_cast<long long>(stats.cache_hits),
+        static_cast<long long>(stats.clearance_sweeps),
+        static_cast<long long>(stats.closing_sweeps));
+    std::printf(
+        "  push pass: %.1f of %.1f ms (%.0f %%), %lld of its %lld candidates with no wall under "
+        "the reach, %lld exact checks\n",
+        stats.push_ms, stats.total_ms,
+        stats.total_ms > 0 ? 100.0 * stats.push_ms / stats.total_ms : 0.0,
+        static_cast<long long>(stats.push_no_wall), static_cast<long long>(stats.push_candidates),
+        static_cast<long long>(stats.push_exact_checks));
   }
   return 0;
 }

@@ -230,6 +230,14 @@ TEST(FingerLabels, SteepWedgeFailsOutsideTheFrictionCone) {
   int total = 0;
   EXPECT_EQ(CountInstance(l, 1, "finger", kLabelFailure, &total), total);
   EXPECT_GT(total, 1000);
+  // Every exact check that ran met a 45 deg face first and failed there (the counters of
+  // bingrasp-bench-finger): the jaws never fit along the wedge's 120 mm length.
+  ViewRecord view = l.view;
+  FingerLabelStats stats;
+  LabelFinger(scene.Build(), GripperModel(), AnnotateOptions(), FingerLabelOptions(), l.surface, 2,
+              &view, &stats);
+  EXPECT_GT(stats.exact_checks, 100);
+  EXPECT_EQ(stats.exact_normal_fails, stats.exact_checks);
 }
 
 TEST(FingerLabels, BoxRotatedBy30DegreesInTheImageShiftsItsBinsByTwo) {
@@ -574,6 +582,25 @@ TEST(FingerLabels, PushOffLeavesOutThePushMapOnly) {
   options.finger_label.push = false;
   LabelFinger(geometry, GripperModel(), options, surface, 2, &without);
   EXPECT_EQ(without.labels_u8.count("finger_push"), 0u);
+  // The push pass's share of the counters (bingrasp-bench-finger), and none without it.
+  for (const bool push : {true, false}) {
+    FingerLabelOptions finger = options.finger_label;
+    finger.push = push;
+    FingerLabelStats stats;
+    ViewRecord again = view;
+    LabelFinger(geometry, GripperModel(), options, finger, surface, 2, &again, &stats);
+    if (push) {
+      EXPECT_GT(stats.push_candidates, stats.push_no_wall);  // the box by the wall is tried
+      EXPECT_GT(stats.push_exact_checks, 0);
+      EXPECT_LT(stats.push_exact_checks, stats.exact_checks);
+      EXPECT_GT(stats.push_ms, 0.0);
+      EXPECT_LT(stats.push_ms, stats.total_ms);
+    } else {
+      EXPECT_EQ(stats.push_candidates, 0);
+      EXPECT_EQ(stats.push_exact_checks, 0);
+      EXPECT_EQ(stats.push_ms, 0.0);
+    }
+  }
   EXPECT_EQ(with.labels_u8.at("finger").data, without.labels_u8.at("finger").data);
   EXPECT_EQ(with.labels_u16.at("finger_angles").data, without.labels_u16.at("finger_angles").data);
   for (const char* name : {"finger_width", "finger_depth", "finger_angle"}) {
