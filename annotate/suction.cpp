@@ -176,9 +176,9 @@ double SuctionEvaluator::SealScore(const Eigen::Vector3d& p, const Eigen::Vector
   const double hole_probe_m = start_m + s.cup_radius_m;  // inner points: holes
   const Eigen::Vector3f dir = (-up).cast<float>();
   const double r = s.cup_radius_m;
-  const bool coherent = id >= 1 && id <= geometry_.objects.size() &&
-                        CoherentPackets(geometry_.objects[id - 1]);  // the rays land on it
-  const bool trusted = id >= 1 && id <= geometry_.objects.size() && winding_trusted_[id - 1];
+  const bool object = id >= 1 && id <= geometry_.objects.size();
+  const bool coherent = object && CoherentPackets(geometry_.objects[id - 1]);  // rays land on it
+  const bool trusted = object && winding_trusted_[id - 1];
   // A pass casts its points in order, 16 to a packet, from start_m above the cup plane at
   // offset(i) in it, down to tmax; take(i, z) gets each point's height above the plane (+inf
   // for anything that breaks the seal: a miss, another object, the inside of this one) and

@@ -378,6 +378,15 @@ bool RaycastScene::Occluded(const Ray& ray) const {
 
 namespace {
 
+// Lane k of a packet query: `ray`, or idle (nullptr); no hit yet either way.
+void SetLane16(const Ray* ray, int k, RTCRayHit16* rh, int* valid) {
+  valid[k] = ray != nullptr ? -1 : 0;
+  if (ray != nullptr) SetRay16(*ray, k, &rh->ray);
+  rh->hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+  rh->hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
+  rh->hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+}
+
 // A packet query's context: Embree's coherent or incoherent traversal.
 RTCIntersectContext PacketContext(bool coherent) {
   RTCIntersectContext context;
@@ -395,17 +404,7 @@ void IntersectPackets(RTCDevice device, const TopScene& top, const std::vector<R
   alignas(64) int valid[16];
   for (size_t start = 0; start < rays.size(); start += 16) {
     const int count = static_cast<int>(std::min<size_t>(16, rays.size() - start));
-    for (int k = 0; k < 16; ++k) {
-      if (k < count) {
-        SetRay16(rays[start + k], k, &rh.ray);
-        valid[k] = -1;
-      } else {
-        valid[k] = 0;
-      }
-      rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-      rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
-      rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
-    }
+    for (int k = 0; k < 16; ++k) SetLane16(k < count ? &rays[start + k] : nullptr, k, &rh, valid);
     rtcIntersect16(valid, top.scene, &context, &rh);
     for (int k = 0; k < count; ++k) {
       if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
@@ -464,21 +463,13 @@ void RaycastScene::IntersectProbes(const ProbePacket& rays, const Eigen::Vector3
   alignas(64) RTCRayHit16 rh;
   alignas(64) int valid[16];
   // The lanes IntersectPackets sets for these rays.
+  Ray ray;
+  ray.dir = dir;
+  ray.tmin = tmin;
+  ray.tmax = tmax;
   for (int k = 0; k < 16; ++k) {
-    if (k < rays.count) {
-      Ray ray;
-      ray.origin = {rays.x[k], rays.y[k], rays.z[k]};
-      ray.dir = dir;
-      ray.tmin = tmin;
-      ray.tmax = tmax;
-      SetRay16(ray, k, &rh.ray);
-      valid[k] = -1;
-    } else {
-      valid[k] = 0;
-    }
-    rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+    if (k < rays.count) ray.origin = {rays.x[k], rays.y[k], rays.z[k]};
+    SetLane16(k < rays.count ? &ray : nullptr, k, &rh, valid);
   }
   rtcIntersect16(valid, top->scene, &context, &rh);
   Check(impl_->device, "rtcIntersect16");
